@@ -1,0 +1,1 @@
+"""Sub-commands of the ``hexocp`` CLI, one module each (see :mod:`hexocp.cli`)."""
