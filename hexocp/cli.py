@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.util
 import sys
 
 from .exceptions import HexocpError
@@ -17,6 +18,11 @@ from .exceptions import HexocpError
 COMMANDS: dict[str, tuple[str, str]] = {
     "info": ("info", "print the robot model read from the URDF"),
     "demo": ("demo", "the main job of the Quick start"),
+    "domain": ("domain", "offline tables of the adjustable attitude domain and the T_r lower bound"),
+    "codegen": ("codegen", "generate the embedded C into solvers/ (or check that it is fresh)"),
+    "bench": ("bench", "time the generated C, the CasADi Functions and the Python paths"),
+    "simulate": ("simulate", "closed-loop MuJoCo simulation of one scheme on one terrain"),
+    "experiment": ("experiment", "the paper's experiment grids (Tables 3, 4 and 6)"),
 }
 
 
@@ -24,6 +30,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hexocp", description="Balance attitude control for legged robots.")
     sub = parser.add_subparsers(dest="command", required=True)
     for name, (module, help_text) in COMMANDS.items():
+        if importlib.util.find_spec(f"hexocp.commands.{module}") is None:
+            continue  # a command whose module has not landed yet
         p = sub.add_parser(name, help=help_text, description=help_text)
         p.set_defaults(_module=module)
         importlib.import_module(f"hexocp.commands.{module}").add_arguments(p)
