@@ -80,7 +80,9 @@ def eval_expr(coeffs, t_r):
 def tr_status_expr(T_r, dt, lam, T):
     """Symbolic Eq. (19) status (TrStatus) of ``T_r`` against ``[dt, lambda T]``."""
     below = ca.logic_not(T_r >= dt)  # also catches NaN
-    return ca.if_else(below, int(TrStatus.BELOW_SAMPLE_TIME), ca.if_else(T_r > lam * T, int(TrStatus.ABOVE_SUPPORT_TIME), 0))
+    return ca.if_else(
+        below, int(TrStatus.BELOW_SAMPLE_TIME), ca.if_else(T_r > lam * T, int(TrStatus.ABOVE_SUPPORT_TIME), 0)
+    )
 
 
 def clamp_expr(tau_dir, tau_ini, dmin, dmax):
@@ -100,7 +102,9 @@ def eval_function() -> ca.Function:
     """CasADi Function ``attitude_eval(coeffs(7,3), t_r) -> tau, vtau, atau`` (Eqs. 4-6)."""
     coeffs = ca.SX.sym("coeffs", ORDER + 1, 3)
     t_r = ca.SX.sym("t_r")
-    return ca.Function("attitude_eval", [coeffs, t_r], list(eval_expr(coeffs, t_r)), ["coeffs", "t_r"], ["tau", "vtau", "atau"])
+    return ca.Function(
+        "attitude_eval", [coeffs, t_r], list(eval_expr(coeffs, t_r)), ["coeffs", "t_r"], ["tau", "vtau", "atau"]
+    )
 
 
 def clamp_function() -> ca.Function:
@@ -133,9 +137,7 @@ def check_tr(T_r: float, dt: float, lam: float, T: float) -> float:
     if not np.isfinite(T_r) or T_r < dt:
         raise TimeDomainError(f"T_r = {T_r} s is below the sample time dt = {dt} s (Eq. 19: T_r in [dt, lambda T])")
     if T_r > lam * T:
-        raise TimeDomainError(
-            f"T_r = {T_r} s exceeds the support time lambda*T = {lam} * {T} = {lam * T} s (Eq. 19)"
-        )
+        raise TimeDomainError(f"T_r = {T_r} s exceeds the support time lambda*T = {lam} * {T} = {lam * T} s (Eq. 19)")
     return T_r
 
 
@@ -147,7 +149,12 @@ def attitude_coeffs(tau_ini, vtau_ini, atau_ini, tau_dir, T_r: float) -> np.ndar
         tau_dir: desired angles [rad].
         T_r: adjustment time [s], > 0.
     """
-    args = [_vec3(v, n) for v, n in zip((tau_ini, vtau_ini, atau_ini, tau_dir), ("tau_ini", "vtau_ini", "atau_ini", "tau_dir"))]
+    args = [
+        _vec3(v, n)
+        for v, n in zip(
+            (tau_ini, vtau_ini, atau_ini, tau_dir), ("tau_ini", "vtau_ini", "atau_ini", "tau_dir"), strict=True
+        )
+    ]
     if not (np.isfinite(T_r) and T_r > 0):
         raise TimeDomainError(f"T_r = {T_r} s must be finite and > 0")
     return np.asarray(_COEFFS(*args, float(T_r)), dtype=float)
@@ -161,7 +168,9 @@ def attitude_eval(coeffs, t_r: float) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 def clamp_tau_dir(tau_dir, tau_ini, dmin, dmax) -> np.ndarray:
     """Numeric Eq. (18): tau_dir clamped into ``[tau_ini + dmin, tau_ini + dmax]`` [rad]."""
-    tau_dir, tau_ini, dmin, dmax = (_vec3(v, n) for v, n in zip((tau_dir, tau_ini, dmin, dmax), ("tau_dir", "tau_ini", "dmin", "dmax")))
+    tau_dir, tau_ini, dmin, dmax = (
+        _vec3(v, n) for v, n in zip((tau_dir, tau_ini, dmin, dmax), ("tau_dir", "tau_ini", "dmin", "dmax"), strict=True)
+    )
     return np.minimum(np.maximum(tau_dir, tau_ini + dmin), tau_ini + dmax)
 
 

@@ -89,7 +89,9 @@ def ik_expr(robot, P):
         st = ca.if_else(
             ca.logic_not(finite),
             int(IKStatus.NONFINITE),
-            ca.if_else(margin < 0, int(IKStatus.UNREACHABLE), ca.if_else(inside, int(IKStatus.OK), int(IKStatus.JOINT_LIMIT))),
+            ca.if_else(
+                margin < 0, int(IKStatus.UNREACHABLE), ca.if_else(inside, int(IKStatus.OK), int(IKStatus.JOINT_LIMIT))
+            ),
         )
         J_safe = ca.if_else(finite, J_i, ca.DM(robot.J_nominal[i]))
         rows.append(J_safe.T)
@@ -154,7 +156,7 @@ def inverse_kinematics(robot, P, check_limits: bool = True) -> np.ndarray:
             b = P[i] - np.asarray(leg.l)
             raise UnreachableError(
                 f"leg {leg.index}: foot {P[i].tolist()} m is unreachable: y^2 + z^2 = {b[1] ** 2 + b[2] ** 2:.6g} m^2 "
-                f"in B_{leg.index} is below L1^2 = {leg.L1 ** 2:.6g} m^2"
+                f"in B_{leg.index} is below L1^2 = {leg.L1**2:.6g} m^2"
             )
         if st == IKStatus.JOINT_LIMIT and check_limits:
             for k, coord in enumerate(_COORD):

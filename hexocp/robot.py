@@ -404,7 +404,9 @@ def load_robot(path: str | Path | None = None) -> Robot:
         if abs(offset[0]) > _GEOM_TOL:
             raise RobotDescriptionError(f"joint {jx!r}: origin must be (0, +-L1, -L2), got x = {offset[0]}")
         if np.linalg.norm(model.jointPlacements[j_z].translation) > _GEOM_TOL:
-            raise RobotDescriptionError(f"joint {jz!r}: origin must be zero (Eq. 1), got {model.jointPlacements[j_z].translation.tolist()}")
+            raise RobotDescriptionError(
+                f"joint {jz!r}: origin must be zero (Eq. 1), got {model.jointPlacements[j_z].translation.tolist()}"
+            )
         L1, L2 = float(offset[1]), float(-offset[2])
         side = "left" if i <= 3 else "right"
         if (side == "left") != (L1 > 0) or (side == "left") != (l[1] > 0):

@@ -17,7 +17,10 @@ def test_limits_and_K_equal_the_file(robot):
     """Limits and K read through Pinocchio + transmissions equal the raw XML values."""
     root = _urdf_root()
     joints = {j.get("name"): j for j in root.findall("joint")}
-    K = {t.find("joint").get("name"): float(t.find("actuator/mechanicalReduction").text) for t in root.findall("transmission")}
+    K = {
+        t.find("joint").get("name"): float(t.find("actuator/mechanicalReduction").text)
+        for t in root.findall("transmission")
+    }
     for leg in robot.legs:
         swing, jx, jz = leg.joints
         assert leg.Kx == K[jx] and leg.Kz == K[jz]
@@ -73,13 +76,37 @@ def _broken(tmp_path, edit):
 @pytest.mark.parametrize(
     "edit, message",
     [
-        (lambda t: re.sub(r'(<joint name="leg3_x".*?)<limit [^>]*/>', r"\1", t, flags=re.S), r"'leg3_x' has no <limit>"),
-        (lambda t: t.replace('velocity="0.32"/>', '/>', 1), r"'leg1_z'.*velocity"),
-        (lambda t: re.sub(r'(<joint name="leg2_swing".*?)<axis xyz="1 0 0"/>', r'\1<axis xyz="0 1 0"/>', t, flags=re.S), r"'leg2_swing' must have axis"),
-        (lambda t: t.replace('name="leg4_z"', 'name="leg4_vertical"').replace('<joint name="leg4_vertical"><hardware', '<joint name="leg4_z"><hardware'), r"'leg4_z' is missing"),
-        (lambda t: re.sub(r'<joint name="leg5_x" type="prismatic">', '<joint name="leg5_x" type="revolute">', t), r"'leg5_x' must be prismatic"),
-        (lambda t: re.sub(r'<transmission name="leg6_z_transmission">.*?</transmission>', "", t, flags=re.S), r"'leg6_z' has no <transmission>"),
-        (lambda t: t.replace("<mechanicalReduction>4.0</mechanicalReduction>", "<mechanicalReduction>-4</mechanicalReduction>", 1), r"'leg1_x'.*mechanicalReduction"),
+        (
+            lambda t: re.sub(r'(<joint name="leg3_x".*?)<limit [^>]*/>', r"\1", t, flags=re.S),
+            r"'leg3_x' has no <limit>",
+        ),
+        (lambda t: t.replace('velocity="0.32"/>', "/>", 1), r"'leg1_z'.*velocity"),
+        (
+            lambda t: re.sub(
+                r'(<joint name="leg2_swing".*?)<axis xyz="1 0 0"/>', r'\1<axis xyz="0 1 0"/>', t, flags=re.S
+            ),
+            r"'leg2_swing' must have axis",
+        ),
+        (
+            lambda t: t.replace('name="leg4_z"', 'name="leg4_vertical"').replace(
+                '<joint name="leg4_vertical"><hardware', '<joint name="leg4_z"><hardware'
+            ),
+            r"'leg4_z' is missing",
+        ),
+        (
+            lambda t: re.sub(r'<joint name="leg5_x" type="prismatic">', '<joint name="leg5_x" type="revolute">', t),
+            r"'leg5_x' must be prismatic",
+        ),
+        (
+            lambda t: re.sub(r'<transmission name="leg6_z_transmission">.*?</transmission>', "", t, flags=re.S),
+            r"'leg6_z' has no <transmission>",
+        ),
+        (
+            lambda t: t.replace(
+                "<mechanicalReduction>4.0</mechanicalReduction>", "<mechanicalReduction>-4</mechanicalReduction>", 1
+            ),
+            r"'leg1_x'.*mechanicalReduction",
+        ),
         (lambda t: t.replace('<origin xyz="0 -0.25 -0.40"', '<origin xyz="0 0.25 -0.40"', 1), r"'leg4_x'.*L1"),
         (lambda t: t.replace("</robot>", ""), r"not well-formed"),
     ],
@@ -102,7 +129,9 @@ def test_urdf_compiles_in_mujoco(robot):
     assert model.njnt == 18
     # MuJoCo's copy of the limits equals hexocp's (foot-space units)
     for leg in robot.legs:
-        for k, (name, scale) in enumerate(zip((leg.joints[1], leg.joints[2], leg.joints[0]), (leg.Kx, leg.Kz, 1.0))):
+        for k, (name, scale) in enumerate(
+            zip((leg.joints[1], leg.joints[2], leg.joints[0]), (leg.Kx, leg.Kz, 1.0), strict=True)
+        ):
             jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
             np.testing.assert_allclose(model.jnt_range[jid], [leg.J_min[k] * scale, leg.J_max[k] * scale], atol=1e-12)
     assert model.body_mass.sum() == pytest.approx(robot.total_mass - robot.body_mass)
