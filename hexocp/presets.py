@@ -1,0 +1,196 @@
+"""Walking presets: the paper's Tables 2 and 5 as validated :class:`WalkingParameters`.
+
+The presets live in ``robot_description/presets.toml``, shipped as the package data
+``hexocp.robot_description`` next to the URDF (found the same way as
+:func:`hexocp.robot.default_urdf_path`). :meth:`WalkingParameters.vector` packs them into the
+controller's :data:`hexocp.layout.PARAMETERS` vector.
+
+TOML is read with :mod:`tomllib` (Python >= 3.11) or, on Python 3.10, the ``tomli`` package.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .attitude import check_tr
+from .exceptions import InvalidInputError, OptionalDependencyError
+from .layout import PARAMETERS
+from .robot import default_urdf_path
+
+PRESETS_FILE = "presets.toml"
+_FIELDS = ("S_x", "S_y", "S_theta", "T", "lam", "h", "H", "tau_dir", "T_r", "dt")
+
+
+@dataclass(frozen=True)
+class WalkingParameters:
+    """User-defined walking parameters (paper Tables 2 and 5, Eq. 19), SI units.
+
+    Attributes:
+        S_x: step length along x of the slope frame S [m].
+        S_y: step length along y of S [m].
+        S_theta: steering angle per step [rad], |S_theta| < pi.
+        T: gait cycle time [s], > 0.
+        lam: duty factor lambda [-], in (0, 1).
+        h: step height [m], >= 0.
+        H: body height [m], > 0.
+        tau_dir: desired attitude ``[yaw, pitch, roll]`` [rad], |pitch|, |roll| < pi/2.
+        T_r: attitude adjustment time [s], in ``[dt, lam T]`` (Eq. 19).
+        dt: sample time [s], > 0 and below the swing time ``(1 - lam) T``.
+        name: preset name.
+        description: free text.
+    """
+
+    S_x: float
+    S_y: float
+    S_theta: float
+    T: float
+    lam: float
+    h: float
+    H: float
+    tau_dir: tuple[float, float, float]
+    T_r: float
+    dt: float
+    name: str = ""
+    description: str = field(default="", compare=False)
+
+    def __post_init__(self):
+        for name in ("S_x", "S_y", "S_theta", "T", "lam", "h", "H", "T_r", "dt"):
+            value = getattr(self, name)
+            try:
+                value = float(value)
+            except (TypeError, ValueError) as exc:
+                raise InvalidInputError(f"{name} = {value!r} is not a number") from exc
+            if not np.isfinite(value):
+                raise InvalidInputError(f"{name} = {value} is not finite")
+            object.__setattr__(self, name, value)
+        tau = np.asarray(self.tau_dir, dtype=float).reshape(-1)
+        if tau.size != 3 or not np.all(np.isfinite(tau)):
+            raise InvalidInputError(f"tau_dir = {list(np.atleast_1d(self.tau_dir))} must be 3 finite angles [rad]")
+        object.__setattr__(self, "tau_dir", tuple(float(v) for v in tau))
+        if not self.T > 0:
+            raise InvalidInputError(f"cycle time T = {self.T} s must be > 0")
+        if not 0 < self.lam < 1:
+            raise InvalidInputError(f"duty factor lam = {self.lam} must lie in (0, 1)")
+        if not self.H > 0:
+            raise InvalidInputError(f"body height H = {self.H} m must be > 0")
+        if not self.h >= 0:
+            raise InvalidInputError(f"step height h = {self.h} m must be >= 0")
+        if not abs(self.S_theta) < np.pi:
+            raise InvalidInputError(f"steering angle S_theta = {self.S_theta} rad must satisfy |S_theta| < pi")
+        for k, axis in ((1, "pitch"), (2, "roll")):
+            if not abs(self.tau_dir[k]) < np.pi / 2:
+                raise InvalidInputError(f"tau_dir {axis} = {self.tau_dir[k]} rad must satisfy |{axis}| < pi/2")
+        if not self.dt > 0:
+            raise InvalidInputError(f"sample time dt = {self.dt} s must be > 0")
+        if not self.dt < self.swing_time:
+            raise InvalidInputError(
+                f"sample time dt = {self.dt} s must be below the swing time (1 - lam) T = {self.swing_time} s"
+            )
+        check_tr(self.T_r, self.dt, self.lam, self.T)  # Eq. (19): TimeDomainError names the bound
+
+    @property
+    def support_time(self) -> float:
+        """Support duration ``lam T`` [s] (the upper bound of Eq. 19)."""
+        return self.lam * self.T
+
+    @property
+    def swing_time(self) -> float:
+        """Swing duration ``t3 = (1 - lam) T`` [s] (Eq. 25)."""
+        return (1.0 - self.lam) * self.T
+
+    @property
+    def twist(self) -> np.ndarray:
+        """Body twist ``[vx, vy, omega]`` of Eq. (35) [m/s, m/s, rad/s]."""
+        return np.array([self.S_x, self.S_y, self.S_theta]) / self.support_time
+
+    def vector(self) -> np.ndarray:
+        """The flat :data:`hexocp.layout.PARAMETERS` vector (12 values)."""
+        return PARAMETERS.pack({n: getattr(self, n) for n in _FIELDS})
+
+    @classmethod
+    def from_vector(cls, vector, name: str = "") -> WalkingParameters:
+        """Inverse of :meth:`vector` (validated)."""
+        values = PARAMETERS.unpack(vector)
+        kwargs = {n: (tuple(values[n]) if n == "tau_dir" else float(values[n][0])) for n in _FIELDS}
+        return cls(**kwargs, name=name)
+
+    def as_dict(self) -> dict:
+        """Plain dict (for JSON / the manifest)."""
+        out = asdict(self)
+        out["tau_dir"] = list(self.tau_dir)
+        return out
+
+
+def description_dir() -> Path:
+    """The ``robot_description`` folder (source checkout or installed ``hexocp.robot_description``)."""
+    return default_urdf_path().parent
+
+
+def presets_path() -> Path:
+    """Path of the packaged ``presets.toml``."""
+    return description_dir() / PRESETS_FILE
+
+
+def _toml_module():
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10
+        try:
+            import tomli as tomllib
+        except ImportError as exc:
+            raise OptionalDependencyError(
+                "reading the walking presets needs tomllib (Python >= 3.11) or tomli on Python 3.10: pip install tomli"
+            ) from exc
+    return tomllib
+
+
+def _read(path: Path | None) -> dict:
+    path = Path(path) if path is not None else presets_path()
+    if not path.is_file():
+        raise InvalidInputError(f"presets file not found: {str(path)!r}")
+    toml = _toml_module()
+    try:
+        with path.open("rb") as fh:
+            data = toml.load(fh)
+    except toml.TOMLDecodeError as exc:
+        raise InvalidInputError(f"presets file {str(path)!r} is not valid TOML: {exc}") from exc
+    return data
+
+
+def preset_names(path: str | Path | None = None) -> list[str]:
+    """Names of the presets in ``path`` (default: the packaged presets.toml)."""
+    return sorted(name for name, table in _read(path).items() if isinstance(table, dict))
+
+
+def load_preset(name: str, path: str | Path | None = None) -> WalkingParameters:
+    """Load and validate the preset ``name`` (``"table2"``, ``"table5"``, ...).
+
+    Raises:
+        InvalidInputError: unknown preset (naming the known ones), missing or unknown keys.
+        TimeDomainError: T_r outside ``[dt, lam T]`` (Eq. 19).
+        OptionalDependencyError: Python 3.10 without tomli.
+    """
+    data = _read(path)
+    tables = {k: v for k, v in data.items() if isinstance(v, dict)}
+    if name not in tables:
+        raise InvalidInputError(f"unknown preset {name!r}; available: {sorted(tables)}")
+    table = dict(tables[name])
+    description = str(table.pop("description", ""))
+    missing = [f for f in _FIELDS if f not in table]
+    unknown = sorted(set(table) - set(_FIELDS))
+    if missing or unknown:
+        raise InvalidInputError(f"preset {name!r}: missing keys {missing}, unknown keys {unknown}")
+    return WalkingParameters(**table, name=name, description=description)
+
+
+__all__ = [
+    "PRESETS_FILE",
+    "WalkingParameters",
+    "description_dir",
+    "load_preset",
+    "preset_names",
+    "presets_path",
+]
