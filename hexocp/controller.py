@@ -1,0 +1,557 @@
+"""The control tick: one pure CasADi Function ``(memory, sensors, parameters) -> (memory', J, status)``.
+
+This is DESIGN.md's data flow of one tick, for the schemes WO (no attitude regulation, body-frame
+swing) and WT (the paper's method):
+
+1. gait (``hexocp.gait``): support mask and swing times at the new gait clock ``t + dt``;
+2. a new **adjustment cycle** starts when the previous one has run for T_r, when the support set
+   changes (a lift-off or a touchdown), and on the first tick. At a cycle start
+   (:func:`cycle_start_expr`, computed only on those ticks through a CasADi ``Switch``):
+
+   * the world frame W is laid at the body: yaw 0 along the heading, ``tau_ini = [0, pitch, roll]``
+     from the IMU, and the support feet are anchored in W (Eq. 41) from the last *commanded* joints
+     (so the command stays continuous; the measured joints on the first tick);
+   * WT: the support plane is fitted through the support feet placed with the measured joints and
+     IMU attitude, and the slope angles (Eqs. 20-21) are kept if good, else the last good ones;
+     the adjustable domain (Eqs. 9-17 as in ERRATA.md), the Eq. (18) clamp, and the combined-axis
+     and whole-trajectory scaling of ``hexocp.domain.safe_target_function`` give the end attitude,
+     and Eq. (8) the coefficients of the attitude polynomial;
+   * WO: the attitude is held (a constant polynomial at ``tau_ini``) and the body moves along its own
+     x-y plane, so the support feet slide backwards in C at the body speed;
+   * legs that lift off at this tick get their swing polynomial (Eqs. 22-37; WT in the slope frame,
+     WO in the body frame);
+
+3. every tick: the planned attitude (Eqs. 4-6), the body displacement (Eqs. 39-40), the support
+   feet (Eq. 42), the swing feet (Eq. 38), then the **correction hook** (see below), then the
+   inverse kinematics (Eq. 2, corrected) and the safety layer.
+
+**Correction hook.** The tick is split into :func:`plan_function` (memory, sensors, parameters ->
+memory', feet targets C_P[18], status) and :func:`finish_function` (memory', C_P[18] + dC_P[18],
+status -> memory'', J[18], status). WO and WT add nothing (``dC_P = 0``) and are composed into one
+Function by :func:`step_function`. The WF / WV schemes (force distribution + foot impedance, virtual
+model) compute ``dC_P`` between the two halves, from the sensors' foot forces and the attitude.
+
+**Safety layer.** A non-finite sensor value, or an inverse kinematics that fails (unreachable foot),
+holds the last safe command and freezes the memory (the robot stops). A target outside a joint
+limit is clamped into the limits. Every target is rate limited to ``Jdot_max dt`` per tick. The
+status is a bit set (:class:`TickStatus`); :data:`ERROR_BITS` are the ones that mean "not ok".
+
+**Start-up.** With all six feet at the stance, the group that supports first would travel a whole
+step S_x behind the stance before its first lift-off (beyond the Jx limit for Table 2). The body
+therefore moves at half speed during the first support phase (``t < lam T``), after which the feet
+are in their steady-state positions.
+
+Units: [m], [s], [rad]; vectors are leg-major 18-vectors; angles ``[yaw, pitch, roll]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntFlag
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+
+from . import attitude, domain, gait, kinematics, support, swing, terrain
+from .exceptions import InvalidInputError
+from .layout import PARAMETERS, SENSORS, Field, VectorLayout
+from .rotations import rot_zyx
+
+N_LEGS = 6
+#: Base schemes of this module; the force / virtual-model schemes are built on them.
+BASE_SCHEMES = ("WO", "WT")
+
+
+class TickStatus(IntFlag):
+    """Bits of the tick status (0 = ok)."""
+
+    SENSOR_NONFINITE = 1  #: NaN/inf in the IMU or joint sensors: command held, memory frozen
+    PARAM_INVALID = 2  #: a parameter was out of range (T_r clamped into Eq. 19, or bad gait values)
+    DOMAIN_EMPTY = 4  #: the adjustable domain is empty at this cycle's start: attitude held
+    SLOPE_DEGENERATE = 8  #: support plane not fitted (too few / collinear feet): last good plane kept
+    IK_FAILED = 16  #: a target foot is unreachable: command held, memory frozen
+    JOINT_LIMIT_CLAMPED = 32  #: a target joint was outside its limits and was clamped
+    RATE_LIMITED = 64  #: a target joint moved faster than its velocity limit and was rate limited
+    SWING_PLAN = 128  #: a swing plan was not ok (non-finite input, bad parameter, steep slope)
+    TARGET_SCALED = 256  #: informational: the safe target scaled tau_dir back (ERRATA findings)
+
+
+#: Status bits that mean the tick is not ok (TARGET_SCALED is informational).
+ERROR_BITS = int(TickStatus(511) & ~TickStatus.TARGET_SCALED)
+
+#: Memory of the controller between ticks.
+MEMORY = VectorLayout(
+    "memory",
+    (
+        Field("t", 1, "s", "gait clock of the last tick"),
+        Field("initialized", 1, "-", "0 before the first tick"),
+        Field("t_r", 1, "s", "time in the current adjustment cycle"),
+        Field("T_r", 1, "s", "adjustment time of the current cycle (clamped into Eq. 19)"),
+        Field("yaw0", 1, "rad", "IMU yaw at the cycle start (heading of W)"),
+        Field("coeffs", 21, "rad/s^k", "attitude polynomial a0..a6 per angle (7x3, column-major), in W"),
+        Field("anchors", 18, "m", "world anchors W_P_i0 of the feet (Eq. 41), leg-major"),
+        Field("cycle_support", 6, "-", "support mask of the current cycle"),
+        Field("slope", 3, "rad", "slope angles of the current cycle [0, beta_S, gamma_S] in W"),
+        Field("swing_coeffs", 126, "m", "normalised swing polynomials (7x18, column-major, Eq. 25)"),
+        Field("t3", 1, "s", "swing duration (1 - lam) T"),
+        Field("J_cmd", 18, "m, m, rad", "last commanded actuator coordinates"),
+        Field("cycle_status", 1, "-", "TickStatus bits raised at the cycle start"),
+        Field("dmin", 3, "rad", "adjustable domain of the cycle, lower (Eq. 16)"),
+        Field("dmax", 3, "rad", "adjustable domain of the cycle, upper (Eq. 16)"),
+        Field("tau_target", 3, "rad", "end attitude of the cycle's polynomial, in W"),
+    ),
+)
+
+
+def _legs(flat):
+    return ca.reshape(flat, 3, N_LEGS).T
+
+
+def _flat(legs):
+    return ca.vec(legs.T)
+
+
+def _bit(flag, bit: TickStatus):
+    return ca.if_else(flag, int(bit), 0)
+
+
+def _any(x):
+    out = x[0]
+    for k in range(1, x.numel()):
+        out = ca.logic_or(out, x[k])
+    return out
+
+
+def _has(status, bit: TickStatus):
+    """1 where the bit set ``status`` contains ``bit``."""
+    return ca.fmod(ca.floor(status / int(bit)), 2) > 0.5
+
+
+def _wrap(angle):
+    return ca.atan2(ca.sin(angle), ca.cos(angle))
+
+
+@dataclass(frozen=True)
+class _Symbols:
+    mem: ca.SX
+    sens: ca.SX
+    par: ca.SX
+
+
+def _symbols() -> _Symbols:
+    return _Symbols(
+        ca.SX.sym("memory", MEMORY.size), ca.SX.sym("sensors", SENSORS.size), ca.SX.sym("parameters", PARAMETERS.size)
+    )
+
+
+def _sanitised_params(par):
+    """Parameters with T_r clamped into Eq. (19) and gait values made safe; (values dict, invalid flag)."""
+    p = {f.name: PARAMETERS.get(par, f.name) for f in PARAMETERS.fields}
+    finite = kinematics.is_finite(par)
+    good = ca.logic_and(finite, ca.logic_and(p["T"] > 0, ca.logic_and(p["lam"] > 0, p["lam"] < 1)))
+    good = ca.logic_and(good, ca.logic_and(p["dt"] > 0, p["H"] > 0))
+    safe = {
+        "T": ca.if_else(good, p["T"], 10.0),
+        "lam": ca.if_else(good, p["lam"], 0.5),
+        "dt": ca.if_else(good, p["dt"], 1e-3),
+    }
+    T_r = ca.if_else(kinematics.is_finite(p["T_r"]), p["T_r"], safe["lam"] * safe["T"])
+    T_r_safe = ca.fmin(ca.fmax(T_r, safe["dt"]), safe["lam"] * safe["T"])
+    tr_bad = ca.logic_or(ca.logic_not(good), attitude.tr_status_expr(p["T_r"], p["dt"], p["lam"], p["T"]) != 0)
+    vec = ca.vertcat(*[p[f.name] for f in PARAMETERS.fields])
+    vec = ca.if_else(finite, vec, ca.DM(_FALLBACK_PARAMS))
+    for name in ("T", "lam", "dt"):
+        vec[PARAMETERS.slice(name)] = safe[name]
+    vec[PARAMETERS.slice("T_r")] = T_r_safe
+    return vec, tr_bad
+
+
+#: Parameters used when the given ones are not finite (standing still).
+_FALLBACK_PARAMS = PARAMETERS.pack(
+    S_x=0.0, S_y=0.0, S_theta=0.0, T=10.0, lam=0.5, h=0.0, H=1.3, tau_dir=[0, 0, 0], T_r=1.0, dt=1e-3
+)
+
+
+class _Tick:
+    """Builder of the symbolic tick for one robot and base scheme."""
+
+    def __init__(self, robot, scheme: str, gait_spec: gait.GaitSpec | None = None):
+        if scheme not in BASE_SCHEMES:
+            raise InvalidInputError(f"scheme {scheme!r} is not one of {BASE_SCHEMES}")
+        self.robot = robot
+        self.scheme = scheme
+        self.gait_spec = gait_spec or gait.GaitSpec()
+        self.domain_fn = domain.domain_function(robot)
+        self.safe_fn = domain.safe_target_function(robot)
+        self.swing_plan_fn = swing.swing_plan_function(robot, scheme)
+        self.swing_eval_fn = swing.swing_eval_function(scheme)
+
+    # -- pieces shared by both halves --------------------------------------------------------
+    def _gait(self, t, par):
+        p = {n: PARAMETERS.get(par, n) for n in ("T", "lam")}
+        return gait.gait_expr(self.gait_spec, t, p["T"], p["lam"])
+
+    def _speed_scale(self, t_new, par):
+        """1/2 during the first support phase (start-up, module docstring), else 1."""
+        lam_T = PARAMETERS.get(par, "lam") * PARAMETERS.get(par, "T")
+        return ca.if_else(t_new - self.gait_spec.start_delay < lam_T, 0.5, 1.0)
+
+    def _scaled_params(self, par, scale):
+        out = ca.SX(par)
+        for name in ("S_x", "S_y", "S_theta"):
+            out[PARAMETERS.slice(name)] = scale * PARAMETERS.get(par, name)
+        return out
+
+    def sensors_ok(self, sens):
+        return kinematics.is_finite(ca.vertcat(*[SENSORS.get(sens, n) for n in ("tau", "vtau", "atau", "J")]))
+
+    # -- the cycle-start condition ------------------------------------------------------------
+    def cycle_flag(self, s: _Symbols):
+        par, _ = _sanitised_params(s.par)
+        t_new = MEMORY.get(s.mem, "t") + PARAMETERS.get(par, "dt")
+        g = self._gait(t_new, par)
+        changed = _any(ca.fabs(g["support"] - MEMORY.get(s.mem, "cycle_support")) > 0.5)
+        t_r_next = MEMORY.get(s.mem, "t_r") + PARAMETERS.get(par, "dt")
+        elapsed = t_r_next > MEMORY.get(s.mem, "T_r") + 1e-9
+        first = MEMORY.get(s.mem, "initialized") < 0.5
+        start = ca.logic_or(first, ca.logic_or(changed, elapsed))
+        return ca.logic_and(start, self.sensors_ok(s.sens))
+
+    # -- the cycle start (Stage 1 and swing planning) -----------------------------------------
+    def cycle_start(self, s: _Symbols):
+        """Memory at the start of a new adjustment cycle (module docstring, step 2)."""
+        robot = self.robot
+        mem, sens = s.mem, s.sens
+        par, tr_bad = _sanitised_params(s.par)
+        dt, T_r = PARAMETERS.get(par, "dt"), PARAMETERS.get(par, "T_r")
+        t_new = MEMORY.get(mem, "t") + dt
+        g = self._gait(t_new, par)
+        sup = g["support"]
+        first = MEMORY.get(mem, "initialized") < 0.5
+        J_meas = SENSORS.get(sens, "J")
+        J_ref = ca.if_else(first, J_meas, MEMORY.get(mem, "J_cmd"))
+        C_P0 = kinematics.fk_expr(robot, _legs(J_ref))
+        tau = SENSORS.get(sens, "tau")
+        vtau, atau = SENSORS.get(sens, "vtau"), SENSORS.get(sens, "atau")
+        tau_ini = ca.vertcat(0, tau[1], tau[2])
+        yaw0 = tau[0]
+        anchors = _flat(support.anchor_expr(C_P0, tau_ini, ca.DM.zeros(3)))
+        scale = self._speed_scale(t_new, par)
+        vx, vy, _ = support.twist_expr(
+            scale * PARAMETERS.get(par, "S_x"),
+            scale * PARAMETERS.get(par, "S_y"),
+            scale * PARAMETERS.get(par, "S_theta"),
+            PARAMETERS.get(par, "T"),
+            PARAMETERS.get(par, "lam"),
+        )
+        status = 0
+        if self.scheme == "WT":
+            feet_meas = _flat(support.anchor_expr(kinematics.fk_expr(robot, _legs(J_meas)), tau_ini, ca.DM.zeros(3)))
+            slope_new, slope_status = terrain.slope_expr(feet_meas, sup, 0.0)
+            last = ca.if_else(first, ca.DM.zeros(3), MEMORY.get(mem, "slope"))
+            slope = terrain.select_last_good(slope_status, slope_new, last)
+            status = status + _bit(slope_status != 0, TickStatus.SLOPE_DEGENERATE)
+            v_world = support.world_velocity_expr(slope, vx, vy)
+            dmin, dmax, d_status = self.domain_fn(tau_ini, J_ref, sup, v_world, T_r)
+            tau_dir = PARAMETERS.get(par, "tau_dir")
+            steering = ca.fabs(PARAMETERS.get(par, "S_theta")) > 0
+            yaw_goal = ca.if_else(steering, 0.0, _wrap(tau_dir[0] - yaw0))
+            goal = ca.vertcat(yaw_goal, tau_dir[1], tau_dir[2])
+            clamped = attitude.clamp_expr(goal, tau_ini, dmin, dmax)
+            target, s_scale, s_status = self.safe_fn(tau_ini, vtau, atau, clamped, J_ref, sup, v_world, T_r)
+            empty = ca.logic_or(d_status != 0, s_status != 0)
+            target = ca.if_else(empty, tau_ini, target)
+            coeffs = attitude.coeffs_expr(
+                tau_ini, ca.if_else(empty, ca.DM.zeros(3), vtau), ca.if_else(empty, ca.DM.zeros(3), atau), target, T_r
+            )
+            status = status + _bit(empty, TickStatus.DOMAIN_EMPTY)
+            status = status + _bit(ca.logic_and(ca.logic_not(empty), s_scale < 1 - 1e-12), TickStatus.TARGET_SCALED)
+            dmin, dmax = ca.if_else(d_status == 0, dmin, 0), ca.if_else(d_status == 0, dmax, 0)
+        else:  # WO: hold the attitude, move in the body's own plane
+            slope = tau_ini
+            target = tau_ini
+            coeffs = ca.vertcat(tau_ini.T, ca.DM.zeros(attitude.ORDER, 3))
+            dmin = dmax = ca.DM.zeros(3)
+        # swing plans for the legs that lift off now
+        was = MEMORY.get(mem, "cycle_support")
+        lifting = [ca.logic_and(ca.logic_or(first, was[i] > 0.5), sup[i] < 0.5) for i in range(N_LEGS)]
+        new_c, t3, sw_status = self.swing_plan_fn(_flat(C_P0), tau, slope, par)
+        old_c = ca.reshape(MEMORY.get(mem, "swing_coeffs"), attitude.ORDER + 1, 3 * N_LEGS)
+        cols = []
+        for i in range(N_LEGS):
+            cols.append(ca.if_else(lifting[i], new_c[:, 3 * i : 3 * i + 3], old_c[:, 3 * i : 3 * i + 3]))
+        swing_bad = _any(ca.vertcat(*[ca.logic_and(lifting[i], sw_status[i] != 0) for i in range(N_LEGS)]))
+        status = status + _bit(swing_bad, TickStatus.SWING_PLAN)
+        values = {
+            "t": MEMORY.get(mem, "t"),
+            "initialized": MEMORY.get(mem, "initialized"),
+            "t_r": -dt,  # the tick adds dt: the cycle's first tick is at t_r = 0
+            "T_r": T_r,
+            "yaw0": yaw0,
+            "coeffs": ca.vec(coeffs),
+            "anchors": anchors,
+            "cycle_support": sup,
+            "slope": slope,
+            "swing_coeffs": ca.vec(ca.horzcat(*cols)),
+            "t3": t3,
+            "J_cmd": J_ref,
+            "cycle_status": status,
+            "dmin": dmin,
+            "dmax": dmax,
+            "tau_target": target,
+        }
+        return ca.vertcat(*[values[f.name] for f in MEMORY.fields])
+
+    # -- every tick -----------------------------------------------------------------------------
+    def plan(self, s: _Symbols):
+        """Feet targets of this tick, before corrections: (memory', C_P[18], status)."""
+        mem, sens = s.mem, s.sens
+        par, tr_bad = _sanitised_params(s.par)
+        dt = PARAMETERS.get(par, "dt")
+        t_new = MEMORY.get(mem, "t") + dt
+        t_r = MEMORY.get(mem, "t_r") + dt
+        g = self._gait(t_new, par)
+        coeffs = ca.reshape(MEMORY.get(mem, "coeffs"), attitude.ORDER + 1, 3)
+        tau_plan, _, _ = attitude.eval_expr(coeffs, ca.fmin(t_r, MEMORY.get(mem, "T_r")))
+        scaled = self._scaled_params(par, self._speed_scale(t_new, par))
+        vx, vy, omega = support.twist_expr(
+            PARAMETERS.get(scaled, "S_x"),
+            PARAMETERS.get(scaled, "S_y"),
+            PARAMETERS.get(scaled, "S_theta"),
+            PARAMETERS.get(par, "T"),
+            PARAMETERS.get(par, "lam"),
+        )
+        slope = MEMORY.get(mem, "slope")
+        W_Q, _ = support.displacement_expr(slope, vx, vy, omega, t_r)
+        tau_W = support.cycle_attitude_expr(tau_plan, 0.0, omega, t_r)
+        C_sup = support.support_expr(_legs(MEMORY.get(mem, "anchors")), tau_W, W_Q)
+        tau = SENSORS.get(sens, "tau")
+        C_sw, _, _, _, sw_status = self.swing_eval_fn(
+            ca.reshape(MEMORY.get(mem, "swing_coeffs"), attitude.ORDER + 1, 3 * N_LEGS),
+            MEMORY.get(mem, "t3"),
+            g["t_swing"],
+            tau,
+            slope,
+        )
+        C_sw = _legs(C_sw)
+        sup = MEMORY.get(mem, "cycle_support")
+        rows = [ca.if_else(sup[i] > 0.5, C_sup[i, :], C_sw[i, :]) for i in range(N_LEGS)]
+        C_P = ca.vertcat(*rows)
+        cycle_status = MEMORY.get(mem, "cycle_status")
+        swing_bad = ca.logic_and(_any(sw_status != 0), ca.logic_not(_has(cycle_status, TickStatus.SWING_PLAN)))
+        status = cycle_status + _bit(tr_bad, TickStatus.PARAM_INVALID) + _bit(swing_bad, TickStatus.SWING_PLAN)
+        mem_out = ca.SX(mem)
+        mem_out[MEMORY.slice("t")] = t_new
+        mem_out[MEMORY.slice("t_r")] = t_r
+        return mem_out, _flat(C_P), status
+
+    def finish(self, mem_planned, C_P, status, mem_prev, sens, par):
+        """IK and the safety layer: (memory', J[18], status)."""
+        robot = self.robot
+        par_s, _ = _sanitised_params(par)
+        dt = PARAMETERS.get(par_s, "dt")
+        J_ik, ik_status = kinematics.ik_expr(robot, _legs(C_P))
+        J_prev = MEMORY.get(mem_prev, "J_cmd")
+        first = MEMORY.get(mem_prev, "initialized") < 0.5
+        J_prev = ca.if_else(first, SENSORS.get(sens, "J"), J_prev)
+        J_prev = ca.if_else(kinematics.is_finite(J_prev), J_prev, ca.DM(robot.J_nominal.reshape(-1)))
+        failed = _any(
+            ca.logic_or(ik_status == kinematics.IKStatus.UNREACHABLE, ik_status == kinematics.IKStatus.NONFINITE)
+        )
+        lo, hi = ca.DM(robot.J_min.reshape(-1)), ca.DM(robot.J_max.reshape(-1))
+        J_raw = _flat(J_ik)
+        J_cl = ca.fmin(ca.fmax(J_raw, lo), hi)
+        clamped = _any(ca.fabs(J_cl - J_raw) > kinematics.LIMIT_TOL)
+        step = ca.DM(robot.Jdot_max.reshape(-1)) * dt
+        J_rl = ca.fmin(ca.fmax(J_cl, J_prev - step), J_prev + step)
+        # the first tick may start anywhere: it is not rate limited against the sensors
+        J_rl = ca.if_else(first, J_cl, J_rl)
+        limited = _any(ca.fabs(J_rl - J_cl) > 1e-12)
+        sens_ok = self.sensors_ok(sens)
+        hold = ca.logic_or(ca.logic_not(sens_ok), failed)
+        J_out = ca.if_else(hold, J_prev, J_rl)
+        status = status + _bit(failed, TickStatus.IK_FAILED) + _bit(clamped, TickStatus.JOINT_LIMIT_CLAMPED)
+        status = status + _bit(ca.logic_and(limited, ca.logic_not(hold)), TickStatus.RATE_LIMITED)
+        status = ca.if_else(sens_ok, status, int(TickStatus.SENSOR_NONFINITE))
+        mem_out = ca.SX(mem_planned)
+        mem_out[MEMORY.slice("J_cmd")] = J_out
+        mem_out[MEMORY.slice("initialized")] = 1
+        frozen = ca.SX(mem_prev)
+        frozen[MEMORY.slice("J_cmd")] = J_prev
+        mem_out = ca.if_else(hold, frozen, mem_out)
+        # a held first tick keeps initialized = 0 so the next good tick starts a cycle
+        return mem_out, J_out, status
+
+
+def _name(scheme: str, what: str) -> str:
+    return f"{scheme.lower()}_{what}"
+
+
+class StepFunctions:
+    """The CasADi Functions of one scheme's tick (built once per robot and scheme)."""
+
+    def __init__(self, robot, scheme: str = "WT", gait_spec: gait.GaitSpec | None = None):
+        self.robot = robot
+        self.scheme = scheme
+        self._tick = _Tick(robot, scheme, gait_spec)
+
+    @cached_property
+    def cycle(self) -> ca.Function:
+        """``<s>_cycle(memory, sensors, parameters) -> memory`` at a cycle start."""
+        s = _symbols()
+        return ca.Function(_name(self.scheme, "cycle"), [s.mem, s.sens, s.par], [self._tick.cycle_start(s)])
+
+    @cached_property
+    def keep(self) -> ca.Function:
+        s = _symbols()
+        return ca.Function(_name(self.scheme, "keep"), [s.mem, s.sens, s.par], [s.mem])
+
+    @cached_property
+    def flag(self) -> ca.Function:
+        s = _symbols()
+        return ca.Function(_name(self.scheme, "cycle_flag"), [s.mem, s.sens, s.par], [self._tick.cycle_flag(s)])
+
+    @cached_property
+    def plan(self) -> ca.Function:
+        """``<s>_plan(memory, sensors, parameters) -> memory', C_P[18], status``: before corrections.
+
+        Runs the cycle start when due (a ``Switch``, so ordinary ticks do not pay for it).
+        """
+        mem, sens, par = (
+            ca.MX.sym("memory", MEMORY.size),
+            ca.MX.sym("sensors", SENSORS.size),
+            ca.MX.sym("parameters", PARAMETERS.size),
+        )
+        switch = ca.Function.if_else(_name(self.scheme, "cycle_switch"), self.cycle, self.keep)
+        mem_c = switch(self.flag(mem, sens, par), mem, sens, par)
+        s = _symbols()
+        plan_sx = ca.Function(_name(self.scheme, "plan_tick"), [s.mem, s.sens, s.par], list(self._tick.plan(s)))
+        m1, C_P, status = plan_sx(mem_c, sens, par)
+        return ca.Function(
+            _name(self.scheme, "plan"),
+            [mem, sens, par],
+            [m1, C_P, status],
+            ["memory", "sensors", "parameters"],
+            ["memory_planned", "C_P", "status"],
+        )
+
+    @cached_property
+    def finish(self) -> ca.Function:
+        """``<s>_finish(memory_planned, C_P[18], plan_status, memory, sensors, parameters)``.
+
+        Returns ``memory', J[18], status``: the IK and the safety layer of the tick.
+        """
+        s = _symbols()
+        mp, cp, st = ca.SX.sym("memory_planned", MEMORY.size), ca.SX.sym("C_P", 18), ca.SX.sym("status")
+        outs = self._tick.finish(mp, cp, st, s.mem, s.sens, s.par)
+        return ca.Function(
+            _name(self.scheme, "finish"),
+            [mp, cp, st, s.mem, s.sens, s.par],
+            list(outs),
+            ["memory_planned", "C_P", "plan_status", "memory", "sensors", "parameters"],
+            ["memory_next", "J", "status"],
+        )
+
+    @cached_property
+    def step(self) -> ca.Function:
+        """``<s>_step(memory, sensors, parameters) -> memory', J[18], status``: the whole tick (dC_P = 0)."""
+        mem, sens, par = (
+            ca.MX.sym("memory", MEMORY.size),
+            ca.MX.sym("sensors", SENSORS.size),
+            ca.MX.sym("parameters", PARAMETERS.size),
+        )
+        m1, C_P, st = self.plan(mem, sens, par)
+        m2, J, st2 = self.finish(m1, C_P, st, mem, sens, par)
+        return ca.Function(
+            _name(self.scheme, "step"),
+            [mem, sens, par],
+            [m2, J, st2],
+            ["memory", "sensors", "parameters"],
+            ["memory_next", "J", "status"],
+        )
+
+
+_CACHE: dict[tuple, StepFunctions] = {}
+
+
+def step_functions(robot, scheme: str = "WT", gait_spec: gait.GaitSpec | None = None) -> StepFunctions:
+    """The (cached) tick Functions of ``scheme`` (``"WO"`` or ``"WT"``) for ``robot``."""
+    key = (robot.urdf_sha256, scheme, gait_spec or gait.GaitSpec())
+    if key not in _CACHE:
+        _CACHE[key] = StepFunctions(robot, scheme, gait_spec)
+    return _CACHE[key]
+
+
+def step_function(robot, scheme: str = "WT") -> ca.Function:
+    """``<scheme>_step(memory, sensors, parameters) -> memory', J[18], status`` (CasADi Function)."""
+    return step_functions(robot, scheme).step
+
+
+def initial_memory() -> np.ndarray:
+    """Memory before the first tick (zeros: the first tick starts a cycle from the sensors)."""
+    return np.zeros(MEMORY.size)
+
+
+class Controller:
+    """Python wrapper of one scheme's tick, with its memory.
+
+    Args:
+        robot: the :class:`hexocp.robot.Robot`.
+        parameters: a :class:`hexocp.presets.WalkingParameters` or a PARAMETERS vector.
+        scheme: ``"WO"`` or ``"WT"``.
+        step: an alternative implementation of the step Function with the same signature (for
+            example the generated C loaded by :func:`hexocp.codegen.load`); the CasADi Function by
+            default.
+    """
+
+    def __init__(self, robot, parameters, scheme: str = "WT", step=None):
+        if scheme not in BASE_SCHEMES:
+            raise InvalidInputError(f"scheme {scheme!r} is not one of {BASE_SCHEMES} (WF/WV schemes: hexocp.schemes)")
+        self.robot = robot
+        self.scheme = scheme
+        self.parameters = np.asarray(parameters.vector() if hasattr(parameters, "vector") else parameters, dtype=float)
+        if self.parameters.size != PARAMETERS.size:
+            raise InvalidInputError(f"parameters must have {PARAMETERS.size} values, got {self.parameters.size}")
+        self._step = step or step_function(robot, scheme)
+        self.memory = initial_memory()
+        self.status = 0
+
+    def reset(self) -> None:
+        self.memory = initial_memory()
+        self.status = 0
+
+    def step(self, sensors) -> np.ndarray:
+        """One tick: returns the actuator targets (6, 3); ``self.status`` holds the TickStatus bits."""
+        sensors = np.asarray(sensors, dtype=float).reshape(-1)
+        if sensors.size != SENSORS.size:
+            raise InvalidInputError(f"sensors must have {SENSORS.size} values (layout.SENSORS), got {sensors.size}")
+        mem, J, status = self._step(self.memory, sensors, self.parameters)
+        self.memory = np.asarray(mem, dtype=float).ravel()
+        self.status = int(np.asarray(status).ravel()[0])
+        return np.asarray(J, dtype=float).reshape(N_LEGS, 3)
+
+    @property
+    def ok(self) -> bool:
+        return not (self.status & ERROR_BITS)
+
+    def memory_dict(self) -> dict[str, np.ndarray]:
+        return MEMORY.unpack(self.memory)
+
+
+def world_rotation(tau):
+    """``R(tau)`` (ZYX) as a CasADi matrix (re-exported for the simulation's replay)."""
+    return rot_zyx(tau[0], tau[1], tau[2])
+
+
+__all__ = [
+    "BASE_SCHEMES",
+    "Controller",
+    "ERROR_BITS",
+    "MEMORY",
+    "StepFunctions",
+    "TickStatus",
+    "initial_memory",
+    "step_function",
+    "step_functions",
+]
