@@ -1,1 +1,69 @@
-"""Closed-loop MuJoCo simulation of the hexapod, built from the same URDF (needs ``hexocp[sim]``)."""
+"""Closed-loop MuJoCo simulation of the hexapod, built from the same URDF (needs ``hexocp[sim]``).
+
+* :class:`Simulation` (:mod:`.simulator`): one :meth:`~Simulation.step` per 1 kHz control tick,
+  :meth:`~Simulation.sensors` in ``hexocp.layout.SENSORS`` order, ground truth in
+  :attr:`~Simulation.state`, fall detector, joint-limit statistics, real-time factor.
+* :func:`build_model` (:mod:`.model`): the MuJoCo model, from the URDF through ``mujoco.MjSpec``.
+* :class:`TerrainSpec`, :func:`make_terrain` (:mod:`.terrain`): ``flat``, ``soft``, ``slope``,
+  ``slope:DEG``; contact materials in :mod:`.contact`.
+* :class:`SimConfig` (:mod:`.config`): physics, actuator, noise and fall-detector settings.
+* :func:`summarize` (:mod:`.metrics`): the paper's metrics of a recorded run.
+
+Importing this package does not need MuJoCo; building a model does, and raises
+:class:`~hexocp.exceptions.OptionalDependencyError` ("pip install hexocp[sim]") without it.
+"""
+
+from .config import NoiseSpec, SimConfig
+from .contact import PLYWOOD, RIGID, SOIL, ContactMaterial, foam
+from .imu import FilteredDifferentiator, body_rates, quat_to_zyx, zyx_accelerations, zyx_rates
+from .initial import StandingPose, ground_attitude, standing_pose
+from .metrics import DEFAULT_SETTLE_TIME, AxisMetrics, summarize, tracking_metrics
+from .model import HexapodModel, build_model, build_spec
+from .simulator import SimState, Simulation
+from .terrain import (
+    MAX_SLOPE_DEG,
+    TERRAIN_KINDS,
+    FlatTerrain,
+    NaturalSlope,
+    RigidSlope,
+    SoftTerrain,
+    Terrain,
+    TerrainSpec,
+    make_terrain,
+)
+
+__all__ = [
+    "DEFAULT_SETTLE_TIME",
+    "MAX_SLOPE_DEG",
+    "PLYWOOD",
+    "RIGID",
+    "SOIL",
+    "TERRAIN_KINDS",
+    "AxisMetrics",
+    "ContactMaterial",
+    "FilteredDifferentiator",
+    "FlatTerrain",
+    "HexapodModel",
+    "NaturalSlope",
+    "NoiseSpec",
+    "RigidSlope",
+    "SimConfig",
+    "SimState",
+    "Simulation",
+    "SoftTerrain",
+    "StandingPose",
+    "Terrain",
+    "TerrainSpec",
+    "body_rates",
+    "build_model",
+    "build_spec",
+    "foam",
+    "ground_attitude",
+    "make_terrain",
+    "quat_to_zyx",
+    "standing_pose",
+    "summarize",
+    "tracking_metrics",
+    "zyx_accelerations",
+    "zyx_rates",
+]

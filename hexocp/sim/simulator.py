@@ -1,0 +1,431 @@
+"""The closed-loop simulation: one call of :meth:`Simulation.step` is one 1 kHz control tick.
+
+Usage (the controller outputs actuator targets ``J``, leg-major ``[Jx, Jz, Jtheta]``)::
+
+    sim = Simulation(terrain="soft", seed=3, noise=True)
+    y = sim.sensors()                 # hexocp.layout.SENSORS order, 45 values
+    for _ in range(60_000):
+        J = controller(y)             # (6, 3) or (18,)
+        sim.step(J)
+        y = sim.sensors()
+        if sim.fell:
+            break
+    print(sim.summary())              # the paper's metrics (hexocp.sim.metrics)
+
+What the sensors are (``hexocp.layout.SENSORS``):
+
+* ``tau``: the IMU attitude ``[yaw, pitch, roll]`` (ZYX, relative to the world, yaw as measured),
+  from the ``framequat`` sensor of the ``imu`` site at the body origin.
+* ``vtau``: the rates of the ZYX angles, from the ``gyro`` (body-frame angular velocity) through
+  the ZYX kinematic relation (:func:`hexocp.sim.imu.zyx_rates`).
+* ``atau``: the accelerations of the ZYX angles, as the real controller gets them: the backward
+  difference of ``vtau`` over the tick, low-pass filtered (first order, ``SimConfig.atau_cutoff_hz``,
+  20 Hz: a lag of 8 ms).
+* ``J``: the measured actuator coordinates, ``q / K`` of the URDF joints.
+* ``foot_force``: the force of the ground on each foot (the net contact force of the world on the
+  foot body), turned into the body frame C.
+
+Fall detector (latched in ``fell``, ``fall_time``, ``fall_reason``): |pitch| or |roll| above
+``SimConfig.fall_tilt_deg`` (20 deg, every tick); every 10 ticks, the body origin closer than
+``SimConfig.fall_clearance`` (0.8 m) to the undeformed ground below it, the body box touching the
+ground, or MuJoCo's divergence warning. The run goes on after a fall; the caller decides.
+
+Joint limits: every tick the smallest margin of any measured joint to its nearer limit (a fraction
+of its range) is tracked in ``min_joint_margin``; ``joint_limit_violations`` counts the ticks with a
+joint more than 0.1 % of its range past a limit, ``target_limit_violations`` the ticks with a
+target outside the limits, ``rate_limited_ticks`` those whose target moved faster than the URDF
+velocity limits allow (clipped when ``SimConfig.rate_limit``).
+
+Timing: each physics substep runs ``mj_step2`` then ``mj_step1``, so that the attitude, rates and
+joint positions are those at the end of the tick; the contact forces come from the constraint
+solve of the last substep (0.5 ms old). With ``noise=True``, Gaussian noise of
+``SimConfig.noise`` (seeded, reproducible) is added to the attitude, gyro, joints and foot forces.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..exceptions import InvalidInputError
+from ..layout import SENSORS
+from ..robot import N_LEGS, Robot
+from ..rotations import rotation_matrix
+from ._mujoco import require_mujoco
+from .config import SimConfig
+from .imu import FilteredDifferentiator, quat_to_zyx, zyx_rates
+from .initial import StandingPose, standing_pose
+from .metrics import summarize
+from .model import HexapodModel, build_model
+from .terrain import Terrain
+
+#: A joint less than this fraction of its range beyond a limit is not counted as a violation:
+#: 0.1 % (0.25 mm of a Jz stroke), above the servo's deflection under load (0.1 mm of stroke at
+#: 4 kN), so that a target on a limit with a loaded foot does not count.
+LIMIT_TOLERANCE = 1e-3
+#: A target less than this fraction of its range beyond a limit is not counted (round-off only).
+TARGET_TOLERANCE = 1e-9
+#: The ground clearance and body contact are checked every this many ticks.
+_FALL_CHECK_EVERY = 10
+
+_TAU, _VTAU, _ATAU = SENSORS.slice("tau"), SENSORS.slice("vtau"), SENSORS.slice("atau")
+_J, _FORCE = SENSORS.slice("J"), SENSORS.slice("foot_force")
+_N_SENSORS = SENSORS.size
+
+
+@dataclass(frozen=True)
+class SimState:
+    """Ground truth of the simulation at one instant (no noise).
+
+    Attributes:
+        time: simulated time since reset [s].
+        base_position: body origin in the world [m].
+        base_quaternion: body orientation ``[w, x, y, z]``.
+        attitude: ZYX angles ``[yaw, pitch, roll]`` [rad].
+        base_velocity: velocity of the body origin in the world [m/s].
+        angular_velocity: body angular velocity in C [rad/s].
+        foot_positions: foot sphere centres in the world (6, 3) [m].
+        foot_forces: force of the ground on each foot in the world (6, 3) [N].
+        foot_contact: whether each foot carries a force (> 1 N).
+        J: actuator coordinates (6, 3).
+        J_target: the actuator targets being tracked (after the rate limit) (6, 3).
+        clearance: height of the body origin above the undeformed ground below it [m].
+        imu_acceleration: the accelerometer at the IMU site, specific force in C [m/s^2]
+            (reads ``+g`` up at rest; from the last substep's acceleration, 0.5 ms old).
+    """
+
+    time: float
+    base_position: np.ndarray
+    base_quaternion: np.ndarray
+    attitude: np.ndarray
+    base_velocity: np.ndarray
+    angular_velocity: np.ndarray
+    foot_positions: np.ndarray
+    foot_forces: np.ndarray
+    foot_contact: np.ndarray
+    J: np.ndarray
+    J_target: np.ndarray
+    clearance: float
+    imu_acceleration: np.ndarray
+
+
+class Simulation:
+    """MuJoCo simulation of the hexapod on a terrain, stepped one control tick at a time.
+
+    Args:
+        robot: the robot (the packaged URDF when ``None``).
+        terrain: ``"flat"``, ``"soft"``, ``"slope"``, ``"slope:DEG"``, or a Terrain / TerrainSpec.
+        seed: seed of the terrain geometry and of the sensor noise (separate streams).
+        noise: add the sensor noise of ``config.noise``.
+        config: settings (:class:`~hexocp.sim.config.SimConfig`).
+        initial_attitude: ``"level"`` (default, as in the paper), ``"terrain"`` or ``[pitch, roll]`` [rad].
+        record: keep the time series of the true attitude, for :meth:`history` and :meth:`summary`.
+
+    Raises:
+        InvalidInputError: unknown terrain, slope out of range, bad settings, or no standing pose.
+        OptionalDependencyError: ``mujoco`` is not installed.
+    """
+
+    def __init__(
+        self,
+        robot: Robot | None = None,
+        terrain: str | Terrain = "flat",
+        seed: int = 0,
+        noise: bool = False,
+        config: SimConfig | None = None,
+        initial_attitude="level",
+        record: bool = True,
+    ):
+        self._mujoco = require_mujoco()
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise InvalidInputError(f"seed={seed!r} must be an integer >= 0")
+        self.hexapod: HexapodModel = build_model(robot, terrain, seed=int(seed), config=config)
+        self.model = self.hexapod.model
+        self.data = self._mujoco.MjData(self.model)
+        self.robot = self.hexapod.robot
+        self.terrain = self.hexapod.terrain
+        self.config = self.hexapod.config
+        self.seed = int(seed)
+        self.noise = bool(noise)
+        self.record = bool(record)
+        self.initial_pose: StandingPose = standing_pose(
+            self.robot, self.terrain, self.hexapod.foot_radius, attitude=initial_attitude
+        )
+        self._dt = self.config.control_dt
+        self._max_step = self.hexapod.Jdot_max * self._dt
+        self._range = self.hexapod.J_max - self.hexapod.J_min
+        self._inv_range = 1.0 / self._range
+        self._target_lo = self.hexapod.J_min - TARGET_TOLERANCE * self._range
+        self._target_hi = self.hexapod.J_max + TARGET_TOLERANCE * self._range
+        self._atau = FilteredDifferentiator(self._dt, self.config.atau_cutoff_hz)
+        nz = self.config.noise
+        scale = np.zeros(_N_SENSORS + 3)  # the sensor vector's noise, then the gyro's (3 more)
+        scale[_TAU] = nz.attitude
+        scale[_J] = np.tile([nz.joint_prismatic, nz.joint_prismatic, nz.joint_swing], N_LEGS)
+        scale[_FORCE] = nz.foot_force
+        scale[_N_SENSORS:] = nz.gyro
+        self._noise_scale = scale
+        # views into MjData's fixed buffers, for the per-tick reads
+        sl, d = self.hexapod.sensor_slices, self.data
+        self._quat_view = d.sensordata[sl["imu_quat"]]
+        self._gyro_view = d.sensordata[sl["imu_gyro"]]
+        self._force_view = d.sensordata[sl["foot_force"]].reshape(N_LEGS, 3)
+        self._R_view = d.xmat[self.hexapod.body_id].reshape(3, 3)
+        self._qpos_index = self.hexapod.qpos_index
+        self._K = self.hexapod.K
+        self._bad_qacc = int(self._mujoco.mjtWarning.mjWARN_BADQACC)
+        self.reset()
+
+    # ------------------------------------------------------------------------------------------
+    @property
+    def dt(self) -> float:
+        """Control tick [s] (1 ms by default)."""
+        return self._dt
+
+    @property
+    def time(self) -> float:
+        """Simulated time since the end of the reset [s]."""
+        return self._ticks * self._dt
+
+    @property
+    def J_initial(self) -> np.ndarray:
+        """Actuator coordinates of the initial stance (6, 3): the targets to start from."""
+        return self.initial_pose.J.copy()
+
+    def reset(self) -> None:
+        """Put the robot in its initial stance, let it settle for ``config.settle_time``, zero the clock.
+
+        Also resets the noise stream (to the seed), the filters, the fall detector, the
+        joint-limit statistics, the real-time-factor timer and the record.
+        """
+        mj, m, d = self._mujoco, self.model, self.data
+        mj.mj_resetData(m, d)
+        pose = self.initial_pose
+        d.qpos[0:3] = pose.position
+        mj.mju_mat2Quat(d.qpos[3:7], rotation_matrix(pose.attitude).reshape(-1))
+        J0 = pose.J.reshape(-1)
+        d.qpos[self.hexapod.qpos_index] = self.hexapod.K * J0
+        d.ctrl[:] = self.hexapod.K * J0
+        mj.mj_forward(m, d)
+        for _ in range(int(round(self.config.settle_time / self.config.timestep))):
+            mj.mj_step2(m, d)
+            mj.mj_step1(m, d)
+        d.time = 0.0
+
+        self._rng = np.random.default_rng([self.seed, 3])
+        self._J_cmd = J0.copy()
+        self._ticks = 0
+        self._wall = 0.0
+        self._min_margin = math.inf
+        self.joint_limit_violations = 0
+        self.target_limit_violations = 0
+        self.rate_limited_ticks = 0
+        self.fell = False
+        self.fall_time: float | None = None
+        self.fall_reason: str | None = None
+        self._log_t: list[float] = []
+        self._log_tau: list[np.ndarray] = []
+        self._noise = np.zeros(_N_SENSORS + 3)
+        self._measure()
+        self._atau.reset(self._vtau)
+        self._track_limits()
+        if self.record:
+            self._log()
+
+    # ------------------------------------------------------------------------------------------
+    def step(self, J_target) -> None:
+        """Advance one control tick with the position loops tracking ``q = K J_target``.
+
+        Args:
+            J_target: actuator targets, (6, 3) or (18,), leg-major ``[Jx, Jz, Jtheta]`` [m, m, rad].
+
+        Raises:
+            InvalidInputError: wrong shape, or a NaN / infinite target (the message names it).
+        """
+        start = _time.perf_counter()
+        J = np.asarray(J_target, dtype=float).reshape(-1)
+        if J.size != 3 * N_LEGS:
+            raise InvalidInputError(
+                f"J_target needs {3 * N_LEGS} values (6 legs x [Jx, Jz, Jtheta]), got shape {np.shape(J_target)}"
+            )
+        if not np.all(np.isfinite(J)):
+            bad = int(np.flatnonzero(~np.isfinite(J))[0])
+            raise InvalidInputError(
+                f"J_target[{bad}] = {J[bad]} (leg {bad // 3 + 1}, {('Jx', 'Jz', 'Jtheta')[bad % 3]}) is not finite"
+            )
+        if (J < self._target_lo).any() or (J > self._target_hi).any():
+            self.target_limit_violations += 1
+        if self.config.rate_limit:
+            delta = J - self._J_cmd
+            if (np.abs(delta) > self._max_step).any():
+                self.rate_limited_ticks += 1
+                np.clip(delta, -self._max_step, self._max_step, out=delta)
+            self._J_cmd += delta
+        else:
+            self._J_cmd[:] = J
+
+        mj, m, d = self._mujoco, self.model, self.data
+        np.multiply(self._K, self._J_cmd, out=d.ctrl)
+        for _ in range(self.config.substeps):
+            mj.mj_step2(m, d)
+            mj.mj_step1(m, d)
+        self._ticks += 1
+        self._measure()
+        self._atau.update(self._vtau)
+        self._track_limits()
+        if not self.fell:
+            self._detect_fall()
+        if self.record:
+            self._log()
+        self._wall += _time.perf_counter() - start
+
+    def _measure(self) -> None:
+        """True attitude, rates and joints at the end of the tick, and this tick's noise draws."""
+        self._tau_true = quat_to_zyx(self._quat_view)
+        if self.noise:
+            self._noise = self._noise_scale * self._rng.standard_normal(_N_SENSORS + 3)
+            gyro = self._gyro_view + self._noise[_N_SENSORS:]
+            self._tau = self._tau_true + self._noise[_TAU]
+        else:
+            gyro = self._gyro_view
+            self._tau = self._tau_true
+        self._vtau = zyx_rates(self._tau, gyro)
+        self._J_true = self.data.qpos[self._qpos_index] / self._K
+
+    def _track_limits(self) -> None:
+        hx = self.hexapod
+        margin = float((np.minimum(self._J_true - hx.J_min, hx.J_max - self._J_true) * self._inv_range).min())
+        if margin < self._min_margin:
+            self._min_margin = margin
+        if margin < -LIMIT_TOLERANCE:
+            self.joint_limit_violations += 1
+
+    def _detect_fall(self) -> None:
+        _, pitch, roll = self._tau_true
+        limit = math.radians(self.config.fall_tilt_deg)
+        reason = None
+        if abs(pitch) > limit or abs(roll) > limit:
+            reason = (
+                f"tilt: pitch {math.degrees(pitch):.1f} deg, roll {math.degrees(roll):.1f} deg, "
+                f"limit {self.config.fall_tilt_deg} deg"
+            )
+        elif self._ticks % _FALL_CHECK_EVERY == 0:
+            clearance = self._clearance()
+            if clearance < self.config.fall_clearance:
+                reason = f"body {clearance:.3f} m above the ground < {self.config.fall_clearance} m"
+            else:
+                d = self.data
+                geoms = d.contact.geom[: d.ncon]
+                if any((geoms == g).any() for g in self.hexapod.body_geom_ids):
+                    reason = "the body touches the ground"
+                elif d.warning[self._bad_qacc].number > 0:
+                    reason = "the physics diverged (MuJoCo reset the state after a bad acceleration)"
+        if reason is not None:
+            self.fell, self.fall_time, self.fall_reason = True, self.time, reason
+
+    def _clearance(self) -> float:
+        x, y, z = self.data.qpos[0:3]
+        return float(z - self.terrain.height_at(x, y))
+
+    def _log(self) -> None:
+        self._log_t.append(self.time)
+        self._log_tau.append(self._tau_true)
+
+    # ------------------------------------------------------------------------------------------
+    def sensors(self) -> np.ndarray:
+        """The controller's sensor vector (45,), in ``hexocp.layout.SENSORS`` order (module docstring)."""
+        start = _time.perf_counter()
+        out = np.empty(_N_SENSORS)
+        out[_TAU] = self._tau
+        out[_VTAU] = self._vtau
+        out[_ATAU] = self._atau.value
+        out[_J] = self._J_true
+        out[_FORCE] = (self._force_view @ self._R_view).reshape(-1)  # rows: R^T f, the world force in C
+        if self.noise:
+            out[_J] += self._noise[_J]
+            out[_FORCE] += self._noise[_FORCE]
+        self._wall += _time.perf_counter() - start
+        return out
+
+    def sensor_dict(self) -> dict[str, np.ndarray]:
+        """:meth:`sensors` unpacked by field name (``tau``, ``vtau``, ``atau``, ``J``, ``foot_force``)."""
+        return SENSORS.unpack(self.sensors())
+
+    @property
+    def state(self) -> SimState:
+        """Ground truth now (no noise)."""
+        d, hx = self.data, self.hexapod
+        forces = d.sensordata[hx.sensor_slices["foot_force"]].reshape(N_LEGS, 3).copy()
+        return SimState(
+            time=self.time,
+            base_position=d.qpos[0:3].copy(),
+            base_quaternion=d.qpos[3:7].copy(),
+            attitude=self._tau_true.copy(),
+            base_velocity=d.qvel[0:3].copy(),
+            angular_velocity=d.qvel[3:6].copy(),
+            foot_positions=d.xpos[hx.foot_body_ids].copy(),
+            foot_forces=forces,
+            foot_contact=np.linalg.norm(forces, axis=1) > 1.0,
+            J=self._J_true.reshape(N_LEGS, 3).copy(),
+            J_target=self._J_cmd.reshape(N_LEGS, 3).copy(),
+            clearance=self._clearance(),
+            imu_acceleration=d.sensordata[hx.sensor_slices["imu_accel"]].copy(),
+        )
+
+    # ------------------------------------------------------------------------------------------
+    @property
+    def min_joint_margin(self) -> float:
+        """Smallest distance of any joint to its nearer limit since reset, as a fraction of its range.
+
+        Negative when a joint went beyond a limit (into MuJoCo's soft limit constraint).
+        """
+        return self._min_margin
+
+    @property
+    def wall_time(self) -> float:
+        """Wall-clock time spent in :meth:`step` and :meth:`sensors` since reset [s]."""
+        return self._wall
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated time per wall-clock time in :meth:`step` and :meth:`sensors` (NaN before a step)."""
+        return self.time / self._wall if self._wall > 0 and self._ticks > 0 else float("nan")
+
+    def history(self) -> dict[str, np.ndarray]:
+        """Recorded time series: ``time`` (N,) [s] and true ``attitude`` (N, 3) [rad], one per tick."""
+        return {"time": np.asarray(self._log_t), "attitude": np.asarray(self._log_tau).reshape(-1, 3)}
+
+    def summary(self, pitch_reference=0.0, roll_reference=0.0, settle_time: float | None = None) -> dict:
+        """The paper's metrics of the recorded run (:func:`hexocp.sim.metrics.summarize`).
+
+        They use the true attitude (the free joint's, without sensor noise), one sample per tick.
+
+        Args:
+            pitch_reference: desired pitch, a scalar or one value per recorded tick [rad].
+            roll_reference: desired roll, likewise [rad].
+            settle_time: samples before this time are left out [s]; the metrics' default when None.
+
+        Raises:
+            InvalidInputError: nothing was recorded (``record=False``) or the run is too short.
+        """
+        if not self.record:
+            raise InvalidInputError("Simulation(record=False) keeps no history to summarise")
+        h = self.history()
+        kwargs = {} if settle_time is None else {"settle_time": settle_time}
+        return summarize(
+            h["time"],
+            pitch=h["attitude"][:, 1],
+            roll=h["attitude"][:, 2],
+            pitch_reference=pitch_reference,
+            roll_reference=roll_reference,
+            fell=self.fell,
+            joint_limit_violations=self.joint_limit_violations,
+            real_time_factor=self.real_time_factor,
+            **kwargs,
+        )
+
+
+__all__ = ["LIMIT_TOLERANCE", "TARGET_TOLERANCE", "SimState", "Simulation"]
