@@ -59,6 +59,28 @@ from .layout import PARAMETERS, SENSORS, Field, VectorLayout
 from .rotations import rot_zyx
 
 N_LEGS = 6
+#: Time constant of the first-order low-pass filter on the IMU attitude [s], used for the initial
+#: attitude of each adjustment cycle (Eqs. 7, 41) and for the swing transform (Eqs. 26, 38). The
+#: feet hang 1.3 m below the body, so an attitude noise of 0.05 deg moves a foot by 1.1 mm, more
+#: than the 0.32 mm a Jz cylinder may move in one tick, and WT would "correct" the noise of each
+#: cycle's first sample; 50 ms cuts white noise about 10 times and lags a 1 Hz sway by 17 deg.
+ATTITUDE_FILTER_TIME = 0.05
+#: Time constant of the low-pass filters on the IMU attitude rates and accelerations that start each
+#: adjustment cycle (Eqs. 7-8: vtau_ini, atau_ini) [s]. The accelerations of a 2.5 t body come from
+#: differentiated gyro signals: with the simulated IMU (gyro noise 0.2 deg/s) the raw atau has a
+#: standard deviation of 23 deg/s^2, i.e. A = atau T_r^2 = 28 deg at T_r = 1.1 s, and Eq. (8) turns
+#: that into planned excursions of about 0.3 deg. 0.1 s cuts the noise about 3 times.
+RATE_FILTER_TIME = 0.1
+#: Foot force [N] above which a descending swing foot (second half of its swing) counts as landed
+#: early: it stops where it is, fixed in the world, until its scheduled touchdown. About half of a
+#: tripod foot's share of the weight (8.2 kN), so that a foot meeting soft ground a little before
+#: its planned depth still completes its descent, and 130 times the force sensors' noise (30 N).
+#: This is a hexocp addition, the same for every scheme: without it a position-controlled swing
+#: foot that meets a plate early keeps pushing down along its planned path and lifts the 2.5 t
+#: body (with up to the 40 kN cylinder force), which hides every scheme's attitude regulation.
+#: (Measured on ``soft``, 20 s, seed 0: thresholds of 0.4, 2 and 4 kN; 4 kN gave the smallest
+#: errors for both WO and WT.)
+TOUCHDOWN_FORCE = 4000.0
 #: Base schemes of this module; the force / virtual-model schemes are built on them.
 BASE_SCHEMES = ("WO", "WT")
 
@@ -75,10 +97,11 @@ class TickStatus(IntFlag):
     RATE_LIMITED = 64  #: a target joint moved faster than its velocity limit and was rate limited
     SWING_PLAN = 128  #: a swing plan was not ok (non-finite input, bad parameter, steep slope)
     TARGET_SCALED = 256  #: informational: the safe target scaled tau_dir back (ERRATA findings)
+    MEMORY_INVALID = 8192  #: the memory input was not finite: restarted from the sensors (first tick)
 
 
 #: Status bits that mean the tick is not ok (TARGET_SCALED is informational).
-ERROR_BITS = int(TickStatus(511) & ~TickStatus.TARGET_SCALED)
+ERROR_BITS = int((TickStatus(511) | TickStatus.MEMORY_INVALID) & ~TickStatus.TARGET_SCALED)
 
 #: Memory of the controller between ticks.
 MEMORY = VectorLayout(
@@ -94,12 +117,20 @@ MEMORY = VectorLayout(
         Field("cycle_support", 6, "-", "support mask of the current cycle"),
         Field("slope", 3, "rad", "slope angles of the current cycle [0, beta_S, gamma_S] in W"),
         Field("swing_coeffs", 126, "m", "normalised swing polynomials (7x18, column-major, Eq. 25)"),
+        Field("swing_slope", 18, "rad", "slope angles each swing was planned in (at its lift-off), leg-major"),
         Field("t3", 1, "s", "swing duration (1 - lam) T"),
         Field("J_cmd", 18, "m, m, rad", "last commanded actuator coordinates"),
         Field("cycle_status", 1, "-", "TickStatus bits raised at the cycle start"),
         Field("dmin", 3, "rad", "adjustable domain of the cycle, lower (Eq. 16)"),
         Field("dmax", 3, "rad", "adjustable domain of the cycle, upper (Eq. 16)"),
         Field("tau_target", 3, "rad", "end attitude of the cycle's polynomial, in W"),
+        Field("tau_estimate", 3, "rad", "attitude estimate: plan + filtered residual (Eqs. 7, 26, 38, 41)"),
+        Field("tau_bias", 3, "rad", "low-pass filtered residual IMU attitude - planned attitude"),
+        Field("held", 6, "-", "1 for a swing foot stopped at an early touchdown (fixed in W)"),
+        Field("vtau_estimate", 3, "rad/s", "attitude rate estimate: plan + filtered residual (Eq. 7)"),
+        Field("vtau_bias", 3, "rad/s", "low-pass filtered residual IMU rate - planned rate"),
+        Field("atau_estimate", 3, "rad/s^2", "attitude acceleration estimate: plan + filtered residual (Eq. 7)"),
+        Field("atau_bias", 3, "rad/s^2", "low-pass filtered residual IMU acceleration - planned acceleration"),
     ),
 )
 
@@ -121,11 +152,6 @@ def _any(x):
     for k in range(1, x.numel()):
         out = ca.logic_or(out, x[k])
     return out
-
-
-def _has(status, bit: TickStatus):
-    """1 where the bit set ``status`` contains ``bit``."""
-    return ca.fmod(ca.floor(status / int(bit)), 2) > 0.5
 
 
 def _wrap(angle):
@@ -185,7 +211,6 @@ class _Tick:
         self.domain_fn = domain.domain_function(robot)
         self.safe_fn = domain.safe_target_function(robot)
         self.swing_plan_fn = swing.swing_plan_function(robot, scheme)
-        self.swing_eval_fn = swing.swing_eval_function(scheme)
 
     # -- pieces shared by both halves --------------------------------------------------------
     def _gait(self, t, par):
@@ -205,6 +230,67 @@ class _Tick:
 
     def sensors_ok(self, sens):
         return kinematics.is_finite(ca.vertcat(*[SENSORS.get(sens, n) for n in ("tau", "vtau", "atau", "J")]))
+
+    def _twist(self, par, t_new):
+        """Eq. (35) body twist ``(vx, vy, omega)`` with the start-up speed scale."""
+        scaled = self._scaled_params(par, self._speed_scale(t_new, par))
+        return support.twist_expr(
+            PARAMETERS.get(scaled, "S_x"),
+            PARAMETERS.get(scaled, "S_y"),
+            PARAMETERS.get(scaled, "S_theta"),
+            PARAMETERS.get(par, "T"),
+            PARAMETERS.get(par, "lam"),
+        )
+
+    def planned_attitude(self, mem, par, t_new, t_r, rates: bool = False):
+        """Planned attitude in W at cycle time ``t_r`` (Eq. 4 and the steering term) [rad].
+
+        With ``rates``, also the planned rates and accelerations (Eqs. 5-6) [rad/s, rad/s^2].
+        """
+        coeffs = ca.reshape(MEMORY.get(mem, "coeffs"), attitude.ORDER + 1, 3)
+        T_r = MEMORY.get(mem, "T_r")
+        tau_plan, vtau, atau = attitude.eval_expr(coeffs, ca.fmin(t_r, T_r))
+        _, _, omega = self._twist(par, t_new)
+        tau_W = support.cycle_attitude_expr(tau_plan, 0.0, omega, t_r)
+        if not rates:
+            return tau_W
+        moving = t_r < T_r  # the polynomial holds its end value after T_r
+        vtau = ca.if_else(moving, vtau, ca.DM.zeros(3))
+        atau = ca.if_else(moving, atau, ca.DM.zeros(3))
+        return tau_W, vtau + ca.vertcat(omega, 0, 0), atau
+
+    def estimate(self, mem, sens, par):
+        """The attitude estimate of this tick (module docstring, "Attitude estimate"); memory out.
+
+        ``tau_est = tau_pred + b`` with ``tau_pred`` the planned attitude of the last tick's command
+        and ``b`` a first-order low-pass (ATTITUDE_FILTER_TIME) of the residual
+        ``tau_IMU - tau_pred``: sensor noise is filtered, but the planned motion is not delayed.
+        The rates and accelerations are estimated the same way, from the planned ones (Eqs. 5-6)
+        and a low-pass of their residual (RATE_FILTER_TIME).
+        """
+        par, _ = _sanitised_params(par)
+        dt = PARAMETERS.get(par, "dt")
+        first = MEMORY.get(mem, "initialized") < 0.5
+        # the attitude the last tick's command planned: what the IMU should read now
+        tau_W, v_pred, a_pred = self.planned_attitude(mem, par, MEMORY.get(mem, "t"), MEMORY.get(mem, "t_r"), True)
+        pred = ca.vertcat(MEMORY.get(mem, "yaw0") + tau_W[0], tau_W[1], tau_W[2])
+        tau = SENSORS.get(sens, "tau")
+        residual = ca.vertcat(_wrap(tau[0] - pred[0]), tau[1] - pred[1], tau[2] - pred[2])
+        gain = dt / (ATTITUDE_FILTER_TIME + dt)
+        bias_prev = MEMORY.get(mem, "tau_bias")
+        bias = ca.if_else(first, ca.DM.zeros(3), bias_prev + gain * (residual - bias_prev))
+        estimate = ca.if_else(first, tau, pred + bias)
+        estimate[0] = _wrap(estimate[0])
+        out = ca.SX(mem)
+        out[MEMORY.slice("tau_bias")] = bias
+        out[MEMORY.slice("tau_estimate")] = estimate
+        gain_r = dt / (RATE_FILTER_TIME + dt)
+        for name, planned in (("vtau", v_pred), ("atau", a_pred)):
+            raw, prev = SENSORS.get(sens, name), MEMORY.get(mem, f"{name}_bias")
+            b = ca.if_else(first, ca.DM.zeros(3), prev + gain_r * ((raw - planned) - prev))
+            out[MEMORY.slice(f"{name}_bias")] = b
+            out[MEMORY.slice(f"{name}_estimate")] = ca.if_else(first, raw, planned + b)
+        return ca.if_else(self.sensors_ok(sens), out, mem)
 
     # -- the cycle-start condition ------------------------------------------------------------
     def cycle_flag(self, s: _Symbols):
@@ -232,19 +318,12 @@ class _Tick:
         J_meas = SENSORS.get(sens, "J")
         J_ref = ca.if_else(first, J_meas, MEMORY.get(mem, "J_cmd"))
         C_P0 = kinematics.fk_expr(robot, _legs(J_ref))
-        tau = SENSORS.get(sens, "tau")
-        vtau, atau = SENSORS.get(sens, "vtau"), SENSORS.get(sens, "atau")
+        tau = MEMORY.get(mem, "tau_estimate")
+        vtau, atau = MEMORY.get(mem, "vtau_estimate"), MEMORY.get(mem, "atau_estimate")
         tau_ini = ca.vertcat(0, tau[1], tau[2])
         yaw0 = tau[0]
         anchors = _flat(support.anchor_expr(C_P0, tau_ini, ca.DM.zeros(3)))
-        scale = self._speed_scale(t_new, par)
-        vx, vy, _ = support.twist_expr(
-            scale * PARAMETERS.get(par, "S_x"),
-            scale * PARAMETERS.get(par, "S_y"),
-            scale * PARAMETERS.get(par, "S_theta"),
-            PARAMETERS.get(par, "T"),
-            PARAMETERS.get(par, "lam"),
-        )
+        vx, vy, _ = self._twist(par, t_new)
         status = 0
         if self.scheme == "WT":
             feet_meas = _flat(support.anchor_expr(kinematics.fk_expr(robot, _legs(J_meas)), tau_ini, ca.DM.zeros(3)))
@@ -253,13 +332,22 @@ class _Tick:
             slope = terrain.select_last_good(slope_status, slope_new, last)
             status = status + _bit(slope_status != 0, TickStatus.SLOPE_DEGENERATE)
             v_world = support.world_velocity_expr(slope, vx, vy)
-            dmin, dmax, d_status = self.domain_fn(tau_ini, J_ref, sup, v_world, T_r)
+            # the support set changes (and a new cycle starts) after t_event: the body moves the
+            # current support feet only that far, so the checks use W_Q = W_V min(T_r, t_event)
+            lam_T = PARAMETERS.get(par, "lam") * PARAMETERS.get(par, "T")
+            t3_gait = PARAMETERS.get(par, "T") - lam_T
+            remaining = [
+                ca.if_else(sup[i] > 0.5, lam_T - g["t_support"][i], t3_gait - g["t_swing"][i]) for i in range(N_LEGS)
+            ]
+            t_event = ca.fmax(ca.mmin(ca.vertcat(*remaining)), dt)
+            v_check = v_world * ca.fmin(1.0, t_event / T_r)
+            dmin, dmax, d_status = self.domain_fn(tau_ini, J_ref, sup, v_check, T_r)
             tau_dir = PARAMETERS.get(par, "tau_dir")
             steering = ca.fabs(PARAMETERS.get(par, "S_theta")) > 0
             yaw_goal = ca.if_else(steering, 0.0, _wrap(tau_dir[0] - yaw0))
             goal = ca.vertcat(yaw_goal, tau_dir[1], tau_dir[2])
             clamped = attitude.clamp_expr(goal, tau_ini, dmin, dmax)
-            target, s_scale, s_status = self.safe_fn(tau_ini, vtau, atau, clamped, J_ref, sup, v_world, T_r)
+            target, s_scale, s_status = self.safe_fn(tau_ini, vtau, atau, clamped, J_ref, sup, v_check, T_r)
             empty = ca.logic_or(d_status != 0, s_status != 0)
             target = ca.if_else(empty, tau_ini, target)
             coeffs = attitude.coeffs_expr(
@@ -278,9 +366,11 @@ class _Tick:
         lifting = [ca.logic_and(ca.logic_or(first, was[i] > 0.5), sup[i] < 0.5) for i in range(N_LEGS)]
         new_c, t3, sw_status = self.swing_plan_fn(_flat(C_P0), tau, slope, par)
         old_c = ca.reshape(MEMORY.get(mem, "swing_coeffs"), attitude.ORDER + 1, 3 * N_LEGS)
-        cols = []
+        cols, swing_slopes = [], []
+        old_slopes = _legs(MEMORY.get(mem, "swing_slope"))
         for i in range(N_LEGS):
             cols.append(ca.if_else(lifting[i], new_c[:, 3 * i : 3 * i + 3], old_c[:, 3 * i : 3 * i + 3]))
+            swing_slopes.append(ca.if_else(lifting[i], slope.T, old_slopes[i, :]))
         swing_bad = _any(ca.vertcat(*[ca.logic_and(lifting[i], sw_status[i] != 0) for i in range(N_LEGS)]))
         status = status + _bit(swing_bad, TickStatus.SWING_PLAN)
         values = {
@@ -294,12 +384,17 @@ class _Tick:
             "cycle_support": sup,
             "slope": slope,
             "swing_coeffs": ca.vec(ca.horzcat(*cols)),
+            "swing_slope": _flat(ca.vertcat(*swing_slopes)),
             "t3": t3,
             "J_cmd": J_ref,
             "cycle_status": status,
             "dmin": dmin,
             "dmax": dmax,
             "tau_target": target,
+            "tau_estimate": MEMORY.get(mem, "tau_estimate"),
+            "tau_bias": MEMORY.get(mem, "tau_bias"),
+            "held": MEMORY.get(mem, "held"),
+            **{f"{n}_{k}": MEMORY.get(mem, f"{n}_{k}") for n in ("vtau", "atau") for k in ("estimate", "bias")},
         }
         return ca.vertcat(*[values[f.name] for f in MEMORY.fields])
 
@@ -312,38 +407,52 @@ class _Tick:
         t_new = MEMORY.get(mem, "t") + dt
         t_r = MEMORY.get(mem, "t_r") + dt
         g = self._gait(t_new, par)
-        coeffs = ca.reshape(MEMORY.get(mem, "coeffs"), attitude.ORDER + 1, 3)
-        tau_plan, _, _ = attitude.eval_expr(coeffs, ca.fmin(t_r, MEMORY.get(mem, "T_r")))
-        scaled = self._scaled_params(par, self._speed_scale(t_new, par))
-        vx, vy, omega = support.twist_expr(
-            PARAMETERS.get(scaled, "S_x"),
-            PARAMETERS.get(scaled, "S_y"),
-            PARAMETERS.get(scaled, "S_theta"),
-            PARAMETERS.get(par, "T"),
-            PARAMETERS.get(par, "lam"),
-        )
+        vx, vy, omega = self._twist(par, t_new)
         slope = MEMORY.get(mem, "slope")
         W_Q, _ = support.displacement_expr(slope, vx, vy, omega, t_r)
-        tau_W = support.cycle_attitude_expr(tau_plan, 0.0, omega, t_r)
+        tau_W = self.planned_attitude(mem, par, t_new, t_r)
         C_sup = support.support_expr(_legs(MEMORY.get(mem, "anchors")), tau_W, W_Q)
-        tau = SENSORS.get(sens, "tau")
-        C_sw, _, _, _, sw_status = self.swing_eval_fn(
-            ca.reshape(MEMORY.get(mem, "swing_coeffs"), attitude.ORDER + 1, 3 * N_LEGS),
-            MEMORY.get(mem, "t3"),
-            g["t_swing"],
-            tau,
-            slope,
-        )
-        C_sw = _legs(C_sw)
+        tau_f = MEMORY.get(mem, "tau_estimate")
+        # Eqs. (22), (38): each swing leg in the slope frame it was planned in (at its lift-off)
+        coeffs_sw = ca.reshape(MEMORY.get(mem, "swing_coeffs"), attitude.ORDER + 1, 3 * N_LEGS)
+        slopes_sw = _legs(MEMORY.get(mem, "swing_slope"))
+        rows_sw = []
+        for i in range(N_LEGS):
+            p_i, _, _ = swing.eval_expr(coeffs_sw[:, 3 * i : 3 * i + 3], MEMORY.get(mem, "t3"), g["t_swing"][i])
+            rows_sw.append(swing.to_body_expr(p_i, tau_f, slopes_sw[i, :].T, self.scheme).T)
+        C_sw = ca.vertcat(*rows_sw)
         sup = MEMORY.get(mem, "cycle_support")
-        rows = [ca.if_else(sup[i] > 0.5, C_sup[i, :], C_sw[i, :]) for i in range(N_LEGS)]
+        # early touchdown: a descending swing foot that meets the ground stops there, fixed in W
+        force = _legs(SENSORS.get(sens, "foot_force"))
+        held_prev = MEMORY.get(mem, "held")
+        anchors = _legs(MEMORY.get(mem, "anchors"))
+        R_W = rot_zyx(tau_W[0], tau_W[1], tau_W[2])
+        rows, held, new_anchors = [], [], []
+        for i in range(N_LEGS):
+            f_i = force[i, :].T
+            f_norm = ca.if_else(kinematics.is_finite(f_i), ca.norm_2(f_i), 0.0)
+            swinging = sup[i] < 0.5
+            descending = g["t_swing"][i] >= 0.5 * MEMORY.get(mem, "t3")
+            touch = ca.logic_and(ca.logic_and(swinging, descending), f_norm > TOUCHDOWN_FORCE)
+            new = ca.logic_and(touch, held_prev[i] < 0.5)
+            held_i = ca.logic_and(swinging, ca.logic_or(held_prev[i] > 0.5, touch))
+            anchor_i = ca.if_else(new, R_W @ C_sw[i, :].T + W_Q, anchors[i, :].T)
+            fixed_i = (R_W.T @ (anchor_i - W_Q)).T
+            rows.append(
+                ca.if_else(
+                    ca.logic_or(sup[i] > 0.5, held_i), ca.if_else(sup[i] > 0.5, C_sup[i, :], fixed_i), C_sw[i, :]
+                )
+            )
+            held.append(held_i)
+            new_anchors.append(anchor_i.T)
         C_P = ca.vertcat(*rows)
         cycle_status = MEMORY.get(mem, "cycle_status")
-        swing_bad = ca.logic_and(_any(sw_status != 0), ca.logic_not(_has(cycle_status, TickStatus.SWING_PLAN)))
-        status = cycle_status + _bit(tr_bad, TickStatus.PARAM_INVALID) + _bit(swing_bad, TickStatus.SWING_PLAN)
+        status = cycle_status + _bit(tr_bad, TickStatus.PARAM_INVALID)
         mem_out = ca.SX(mem)
         mem_out[MEMORY.slice("t")] = t_new
         mem_out[MEMORY.slice("t_r")] = t_r
+        mem_out[MEMORY.slice("held")] = ca.vertcat(*held)
+        mem_out[MEMORY.slice("anchors")] = _flat(ca.vertcat(*new_anchors))
         return mem_out, _flat(C_P), status
 
     def finish(self, mem_planned, C_P, status, mem_prev, sens, par):
@@ -403,6 +512,23 @@ class StepFunctions:
         return ca.Function(_name(self.scheme, "cycle"), [s.mem, s.sens, s.par], [self._tick.cycle_start(s)])
 
     @cached_property
+    def sanitize(self) -> ca.Function:
+        """``<s>_memory_check(memory) -> memory_safe, bad``: a non-finite memory restarts from zeros."""
+        m = ca.SX.sym("memory", MEMORY.size)
+        ok = kinematics.is_finite(m)
+        return ca.Function(
+            _name(self.scheme, "memory_check"), [m], [ca.if_else(ok, m, ca.DM.zeros(MEMORY.size)), ca.logic_not(ok)]
+        )
+
+    @cached_property
+    def estimator(self) -> ca.Function:
+        """``<s>_estimate(memory, sensors, parameters) -> memory``: the attitude estimate of the tick."""
+        s = _symbols()
+        return ca.Function(
+            _name(self.scheme, "estimate"), [s.mem, s.sens, s.par], [self._tick.estimate(s.mem, s.sens, s.par)]
+        )
+
+    @cached_property
     def keep(self) -> ca.Function:
         s = _symbols()
         return ca.Function(_name(self.scheme, "keep"), [s.mem, s.sens, s.par], [s.mem])
@@ -423,11 +549,14 @@ class StepFunctions:
             ca.MX.sym("sensors", SENSORS.size),
             ca.MX.sym("parameters", PARAMETERS.size),
         )
+        mem_s, bad = self.sanitize(mem)
+        mem_s = self.estimator(mem_s, sens, par)
         switch = ca.Function.if_else(_name(self.scheme, "cycle_switch"), self.cycle, self.keep)
-        mem_c = switch(self.flag(mem, sens, par), mem, sens, par)
+        mem_c = switch(self.flag(mem_s, sens, par), mem_s, sens, par)
         s = _symbols()
         plan_sx = ca.Function(_name(self.scheme, "plan_tick"), [s.mem, s.sens, s.par], list(self._tick.plan(s)))
         m1, C_P, status = plan_sx(mem_c, sens, par)
+        status = status + bad * int(TickStatus.MEMORY_INVALID)
         return ca.Function(
             _name(self.scheme, "plan"),
             [mem, sens, par],
@@ -462,7 +591,7 @@ class StepFunctions:
             ca.MX.sym("parameters", PARAMETERS.size),
         )
         m1, C_P, st = self.plan(mem, sens, par)
-        m2, J, st2 = self.finish(m1, C_P, st, mem, sens, par)
+        m2, J, st2 = self.finish(m1, C_P, st, self.sanitize(mem)[0], sens, par)
         return ca.Function(
             _name(self.scheme, "step"),
             [mem, sens, par],

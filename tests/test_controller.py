@@ -34,10 +34,10 @@ def walk(robot, scheme, slope_deg, ticks, tau0=(0.0, 0.0, 0.0), preset="table2",
     J, R0, beta = stance_on_plane(robot, slope_deg, tau0)
     ctl = Controller(robot, params, scheme)
     world = KinematicWorld(robot, J, R0, np.zeros(3), np.ones(6, bool))
-    tau, vtau = world.attitude, np.zeros(3)
+    tau, vtau, atau = world.attitude, np.zeros(3), np.zeros(3)
     log = {"J": [], "status": [], "tau": [], "plan": [], "touchdown": [], "residual": [], "cycle_start": []}
     for _ in range(ticks):
-        sensors = SENSORS.pack(tau=tau, vtau=vtau, atau=np.zeros(3), J=J, foot_force=np.zeros(18))
+        sensors = SENSORS.pack(tau=tau, vtau=vtau, atau=atau, J=J, foot_force=np.zeros(18))
         J = ctl.step(sensors)
         m = ctl.memory_dict()
         support = m["cycle_support"] > 0.5
@@ -46,8 +46,9 @@ def walk(robot, scheme, slope_deg, ticks, tau0=(0.0, 0.0, 0.0), preset="table2",
         if landed.any():
             log["touchdown"].append((landed.copy(), feet[landed].copy()))
         new_tau = world.attitude
-        vtau = (new_tau - tau) / params.dt
-        tau = new_tau
+        new_vtau = (new_tau - tau) / params.dt  # the IMU of this world: finite differences
+        atau = (new_vtau - vtau) / params.dt
+        tau, vtau = new_tau, new_vtau
         coeffs = m["coeffs"].reshape(3, 7).T
         plan = np.asarray(eval_expr(coeffs, min(m["t_r"][0], m["T_r"][0]))[0]).ravel()
         plan[0] += m["yaw0"][0]
@@ -81,10 +82,11 @@ def test_one_cycle_walk_wt(robot, slope_deg):
     log, _, _ = walk(robot, "WT", slope_deg, 10_000, tau0=(0.0, np.radians(1.5), np.radians(-1.0)))
     check_walk(robot, log)
     # the initial 1.5 / -1 deg error is regulated to the desired level attitude within the first T_r;
-    # 1e-6 rad, since the next cycles restart from finite-difference rates of the world attitude
+    # 1e-5 rad (6e-4 deg), since the next cycles restart from rates estimated from this world's
+    # finite-difference IMU, which lags the motion by half a tick
     T_r = load_preset("table2").T_r
     after = log["tau"][int(T_r * 1000) + 5 :, 1:]
-    assert np.max(np.abs(after)) < 1e-6
+    assert np.max(np.abs(after)) < 1e-5
     assert np.max(np.abs(log["tau"][0, 1:])) > np.radians(0.9)
 
 
