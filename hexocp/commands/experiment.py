@@ -1,0 +1,24 @@
+"""``hexocp experiment table3|table4|table6``: the paper's experiment grids in simulation."""
+
+from __future__ import annotations
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("name", choices=("table3", "table4", "table6"), help="which of the paper's tables")
+    parser.add_argument("--seeds", type=int, default=5, help="seeds per row (default 5)")
+    parser.add_argument("--duration", type=float, default=60.0, help="simulated time per run [s] (default 60)")
+    parser.add_argument("--processes", type=int, default=None, help="parallel runs (default: the number of cores)")
+    parser.add_argument("--out", default="out", help="folder for the JSON, the table and the figures (default out/)")
+    parser.add_argument("--no-noise", action="store_true", help="noise-free sensors")
+
+
+def run(args) -> int:
+    from ..sim.experiments import run_experiment, write
+
+    result = run_experiment(
+        args.name, seeds=args.seeds, duration=args.duration, processes=args.processes, noise=not args.no_noise
+    )
+    print(result.table())
+    for path in write(result, args.out):
+        print(f"wrote {path}")
+    return 0

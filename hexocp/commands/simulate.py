@@ -1,0 +1,73 @@
+"""``hexocp simulate``: one closed-loop MuJoCo run of a scheme on a terrain (needs ``hexocp[sim]``)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--scheme", default="WT", help="WO, WF, WV, WT, WFV or WFT (default WT)")
+    parser.add_argument("--terrain", default="soft", help="flat, soft, slope or slope:DEG (default soft)")
+    parser.add_argument("--preset", default="table2", help="walking preset (default table2)")
+    parser.add_argument("--duration", type=float, default=60.0, help="simulated time [s] (default 60)")
+    parser.add_argument("--seed", type=int, default=0, help="terrain and noise seed (default 0)")
+    parser.add_argument(
+        "--T-r", dest="T_r", type=float, default=None, help="adjustment time [s] (default: the preset's)"
+    )
+    parser.add_argument(
+        "--attitude", choices=("paper", "ocp"), default="paper", help="Stage 1 of WT/WFT (default paper)"
+    )
+    parser.add_argument(
+        "--implementation",
+        choices=("auto", "c", "casadi"),
+        default="auto",
+        help="WO/WT tick: generated C, CasADi, or C when it builds (default auto)",
+    )
+    parser.add_argument("--no-noise", action="store_true", help="noise-free sensors")
+    parser.add_argument("--stand", action="store_true", help="stand still (step lengths zero)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--plot", default=None, help="write pitch/roll against time to this PNG")
+
+
+def format_metrics(res) -> str:
+    m = res.metrics
+    return (
+        f"{res.spec.label()} on {res.spec.terrain} ({res.spec.preset}, {res.spec.duration:g} s, seed {res.spec.seed}, "
+        f"{res.implementation}):\n"
+        f"  pitch: max |TE| {m['pitch.max_abs_te_deg']:.3f} deg, std {m['pitch.std_deg']:.3f} deg\n"
+        f"  roll:  max |TE| {m['roll.max_abs_te_deg']:.3f} deg, std {m['roll.std_deg']:.3f} deg\n"
+        f"  fell {m['fell']}, joint-limit violations {m['joint_limit_violations']}, "
+        f"min joint margin {100 * m['min_joint_margin']:.1f} % of range, controller error ticks "
+        f"{m['controller_error_ticks']}\n"
+        f"  real-time factor {m['real_time_factor']:.1f} ({m['wall_time_s']:.1f} s wall, controller included)"
+    )
+
+
+def run(args) -> int:
+    from ..sim.closed_loop import RunSpec
+    from ..sim.closed_loop import run as run_sim
+
+    spec = RunSpec(
+        scheme=args.scheme,
+        terrain=args.terrain,
+        preset=args.preset,
+        duration=args.duration,
+        seed=args.seed,
+        noise=not args.no_noise,
+        T_r=args.T_r,
+        attitude=args.attitude,
+        implementation=args.implementation,
+        walk=not args.stand,
+    )
+    res = run_sim(spec, record=bool(args.plot))
+    if args.plot:
+        from ..sim.plots import plot_attitudes
+
+        plot_attitudes({spec.label(): res}, args.plot, title=f"{spec.label()} on {spec.terrain}")
+    if args.json:
+        print(json.dumps(res.as_dict(), default=lambda x: x.item() if isinstance(x, np.generic) else str(x)))
+    else:
+        print(format_metrics(res))
+    return 0

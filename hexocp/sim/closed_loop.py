@@ -1,0 +1,255 @@
+"""Closing the loop: a controller scheme drives the MuJoCo simulation, tick by tick at 1 kHz.
+
+:func:`run` builds the simulation (``hexocp.sim.Simulation``) and the controller, then each tick
+feeds the simulated sensors (``hexocp.layout.SENSORS``) to the controller and its joint targets to
+the actuators. WO and WT run through the generated C (``hexocp.codegen.load``, the same code as on
+the robot) when a C compiler is present, and through the CasADi Function otherwise; the WF / WV
+schemes run the CasADi tick halves around OSQP (``hexocp.schemes``).
+
+Metrics are the paper's (Tables 3, 4, 6): the maximum absolute tracking error and the standard
+deviation of pitch and roll [deg], after :data:`SETTLE_TIME`, from the true (noise-free) attitude,
+plus the fall detector, joint-limit counts and margins, the controller's status counts, and the
+real-time factor of the whole loop (simulated time / wall time, controller included).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..exceptions import InvalidInputError
+
+#: Schemes of the paper (ERRATA.md, "Names of the control schemes").
+SCHEMES = ("WO", "WF", "WV", "WT", "WFV", "WFT")
+#: Samples before this time are left out of the metrics [s]: the first second of standing
+#: settles the contacts, and the first T_r (1.1 s) levels the body.
+SETTLE_TIME = 2.0
+#: Implementations of the WO / WT tick.
+IMPLEMENTATIONS = ("auto", "c", "casadi")
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One closed-loop run.
+
+    Attributes:
+        scheme: one of :data:`SCHEMES`.
+        terrain: ``flat``, ``soft``, ``slope`` or ``slope:DEG`` (``hexocp.sim.terrain``).
+        preset: walking preset name (``robot_description/presets.toml``).
+        duration: simulated time [s].
+        seed: terrain and sensor-noise seed.
+        noise: add the IMU / encoder / force sensor noise of ``hexocp.sim.SimConfig``.
+        T_r: adjustment time [s] overriding the preset's (Table 3), or None.
+        attitude: Stage 1 of WT / WFT: ``"paper"`` (domain + Eq. 18 clamp) or ``"ocp"``.
+        implementation: WO / WT tick in ``"c"``, ``"casadi"``, or ``"auto"`` (C if it builds).
+        walk: False keeps the robot standing (step lengths zero).
+        settle_time: metrics start here [s].
+    """
+
+    scheme: str = "WT"
+    terrain: str = "soft"
+    preset: str = "table2"
+    duration: float = 20.0
+    seed: int = 0
+    noise: bool = True
+    T_r: float | None = None
+    attitude: str = "paper"
+    implementation: str = "auto"
+    walk: bool = True
+    settle_time: float = SETTLE_TIME
+
+    def __post_init__(self):
+        if self.scheme not in SCHEMES:
+            raise InvalidInputError(f"scheme {self.scheme!r} is not one of {SCHEMES}")
+        if not (np.isfinite(self.duration) and self.duration > self.settle_time):
+            raise InvalidInputError(f"duration = {self.duration} s must exceed the settle time {self.settle_time} s")
+        if self.implementation not in IMPLEMENTATIONS:
+            raise InvalidInputError(f"implementation {self.implementation!r} is not one of {IMPLEMENTATIONS}")
+        if self.attitude not in ("paper", "ocp"):
+            raise InvalidInputError(f"attitude {self.attitude!r} must be 'paper' or 'ocp'")
+
+    def label(self) -> str:
+        extra = f" T_r={self.T_r:g}s" if self.T_r is not None else ""
+        return f"{self.scheme}{extra}"
+
+
+@dataclass
+class RunResult:
+    """Metrics and (optionally) traces of one run."""
+
+    spec: RunSpec
+    metrics: dict
+    implementation: str
+    traces: dict = field(default_factory=dict, repr=False)
+
+    def as_dict(self) -> dict:
+        out = dict(self.metrics)
+        out["scheme"] = self.spec.scheme
+        out["terrain"] = self.spec.terrain
+        out["preset"] = self.spec.preset
+        out["seed"] = self.spec.seed
+        out["duration_s"] = self.spec.duration
+        out["T_r"] = self.spec.T_r
+        out["attitude"] = self.spec.attitude
+        out["implementation"] = self.implementation
+        return out
+
+
+def _parameters(spec: RunSpec):
+    from ..presets import load_preset
+
+    params = load_preset(spec.preset)
+    changes = {}
+    if spec.T_r is not None:
+        changes["T_r"] = float(spec.T_r)
+    if not spec.walk:
+        changes.update(S_x=0.0, S_y=0.0, S_theta=0.0)
+    return replace(params, **changes) if changes else params
+
+
+_LIBRARY = {}
+
+
+def _c_step(scheme: str):
+    """The generated C of ``hexocp_<scheme>_step`` (compiled and cached once per process)."""
+    from .. import codegen
+
+    if "lib" not in _LIBRARY:
+        _LIBRARY["lib"] = codegen.load()
+    return getattr(_LIBRARY["lib"], f"hexocp_{scheme.lower()}_step")
+
+
+def make_controller(robot, spec: RunSpec):
+    """The controller of ``spec`` and the name of its implementation."""
+    from ..controller import Controller
+    from ..exceptions import CodegenError
+
+    params = _parameters(spec)
+    if spec.scheme in ("WO", "WT") and spec.attitude == "paper":
+        if spec.implementation in ("auto", "c"):
+            try:
+                return Controller(robot, params, spec.scheme, step=_c_step(spec.scheme)), "c"
+            except CodegenError:
+                if spec.implementation == "c":
+                    raise
+        return Controller(robot, params, spec.scheme), "casadi"
+    from ..schemes import make_controller as make_scheme
+
+    if spec.attitude == "ocp":
+        return make_scheme(robot, params, spec.scheme, attitude="ocp"), "casadi"
+    return make_scheme(robot, params, spec.scheme), "casadi"
+
+
+def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
+    """Run one closed-loop simulation and return its metrics (and traces if ``record``).
+
+    Traces (``record=True``): time [s], true pitch and roll [rad], the commanded foot of leg 1 in C
+    [m] (FK of the joint targets: Fig. 16), and the controller status per tick.
+    """
+    from ..controller import ERROR_BITS
+    from ..robot import load_robot
+    from .simulator import Simulation
+
+    robot = robot or load_robot()
+    sim = Simulation(robot, terrain=spec.terrain, seed=spec.seed, noise=spec.noise)
+    ctl, impl = make_controller(robot, spec)
+    params = _parameters(spec)
+    n = int(round(spec.duration / params.dt))
+    status_counts: dict[int, int] = {}
+    foot1 = np.empty((n, 3)) if record else None
+    statuses = np.empty(n, dtype=np.int64) if record else None
+    y = sim.sensors()
+    start = time.perf_counter()
+    ticks = 0
+    for k in range(n):
+        J = ctl.step(y)
+        st = ctl.status
+        if st:
+            status_counts[st] = status_counts.get(st, 0) + 1
+        if record:
+            foot1[k] = robot.fk(J)[0]
+            statuses[k] = st
+        sim.step(J)
+        y = sim.sensors()
+        ticks += 1
+        if sim.fell:
+            break
+    wall = time.perf_counter() - start
+    tau_dir = np.asarray(params.tau_dir)
+    metrics = sim.summary(pitch_reference=tau_dir[1], roll_reference=tau_dir[2], settle_time=spec.settle_time)
+    metrics["real_time_factor"] = ticks * params.dt / wall
+    metrics["wall_time_s"] = wall
+    metrics["min_joint_margin"] = float(sim.min_joint_margin)
+    metrics["target_limit_violations"] = int(sim.target_limit_violations)
+    metrics["controller_error_ticks"] = int(sum(v for s, v in status_counts.items() if s & ERROR_BITS))
+    metrics["controller_status_counts"] = {str(s): v for s, v in sorted(status_counts.items())}
+    traces = {}
+    if record:
+        h = sim.history()
+        traces = {
+            "time": h["time"],
+            "pitch": h["attitude"][:, 1],
+            "roll": h["attitude"][:, 2],
+            "foot1_C": foot1[:ticks],
+            "status": statuses[:ticks],
+            "dt": params.dt,
+            "T": params.T,
+            "lam": params.lam,
+        }
+    return RunResult(spec, metrics, impl, traces)
+
+
+def _run_star(args):
+    spec, record = args
+    return run(spec, record=record)
+
+
+def run_many(specs, processes: int | None = None, record: bool = False, progress: bool = True) -> list[RunResult]:
+    """Run several specs, in parallel across the cores (one process each), with a progress bar."""
+    import multiprocessing as mp
+    import os
+
+    specs = list(specs)
+    processes = processes or min(len(specs), os.cpu_count() or 1)
+    bar = _progress(len(specs), progress)
+    results: list[RunResult | None] = [None] * len(specs)
+    if processes <= 1:
+        for i, spec in enumerate(specs):
+            results[i] = run(spec, record=record)
+            bar.update(1)
+    else:
+        ctx = mp.get_context("spawn")
+        with ctx.Pool(processes) as pool:
+            for i, res in pool.imap(_indexed, [(i, s, record) for i, s in enumerate(specs)]):
+                results[i] = res
+                bar.update(1)
+    bar.close()
+    return results
+
+
+def _indexed(args):
+    i, spec, record = args
+    return i, run(spec, record=record)
+
+
+class _NoBar:
+    def update(self, n):
+        pass
+
+    def close(self):
+        pass
+
+
+def _progress(total: int, enabled: bool):
+    if not enabled:
+        return _NoBar()
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is in the dev extra
+        return _NoBar()
+    return tqdm(total=total, desc="simulations", unit="run", file=__import__("sys").stderr)
+
+
+__all__ = ["IMPLEMENTATIONS", "SCHEMES", "SETTLE_TIME", "RunResult", "RunSpec", "make_controller", "run", "run_many"]

@@ -1,0 +1,177 @@
+"""The paper's experiment grids (Tables 3, 4 and 6), run in the MuJoCo simulation.
+
+* ``table3``: WO and WT with T_r = 2.5, 1.1 and 0.8 s on the soft terrain, Table 2 preset.
+* ``table4``: the six schemes on the soft terrain, Table 2 preset.
+* ``table6``: the schemes on the natural soft slope (``slope``), Table 5 preset, desired pitch and
+  roll zero. The paper did not run WO there; hexocp adds it, for the early landing of Fig. 6.
+
+Each row is averaged over seeds (terrain layout and sensor noise); the printed table has the
+paper's layout, with the paper's measured values beside hexocp's simulated ones.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..exceptions import InvalidInputError
+from .closed_loop import RunResult, RunSpec, run_many
+
+#: The paper's tables: row label -> (pitch max abs TE, pitch std, roll max abs TE, roll std) [deg].
+PAPER = {
+    "table3": {
+        "WO": (2.945, 1.234, 3.158, 1.298),
+        "WT T_r=2.5s": (1.448, 0.567, 2.020, 0.760),
+        "WT T_r=1.1s": (0.623, 0.259, 0.821, 0.310),
+        "WT T_r=0.8s": (0.671, 0.261, 0.819, 0.333),
+    },
+    "table4": {
+        "WO": (2.945, 1.234, 3.158, 1.298),
+        "WF": (1.085, 0.464, 1.470, 0.418),
+        "WV": (0.818, 0.300, 1.197, 0.325),
+        "WT": (0.623, 0.259, 0.821, 0.310),
+        "WFV": (0.604, 0.249, 0.680, 0.203),
+        "WFT": (0.515, 0.169, 0.672, 0.202),
+    },
+    "table6": {
+        "WF": (4.127, 0.872, 2.430, 0.769),
+        "WV": (2.448, 0.523, 2.086, 0.610),
+        "WT": (1.078, 0.436, 1.552, 0.607),
+        "WFV": (2.128, 0.472, 1.056, 0.303),
+        "WFT": (0.914, 0.336, 0.710, 0.273),
+    },
+}
+
+METRIC_KEYS = ("pitch.max_abs_te_deg", "pitch.std_deg", "roll.max_abs_te_deg", "roll.std_deg")
+
+
+@dataclass(frozen=True)
+class Row:
+    """One row of an experiment table: a label and the run it stands for (seed left open)."""
+
+    label: str
+    spec: RunSpec
+
+
+def grid(name: str, duration: float = 60.0, noise: bool = True) -> list[Row]:
+    """The rows of experiment ``name`` (``table3``, ``table4`` or ``table6``)."""
+    if name == "table3":
+        rows = [Row("WO", RunSpec("WO", "soft", "table2", duration, noise=noise))]
+        rows += [
+            Row(f"WT T_r={T_r:g}s", RunSpec("WT", "soft", "table2", duration, noise=noise, T_r=T_r))
+            for T_r in (2.5, 1.1, 0.8)
+        ]
+        return rows
+    if name == "table4":
+        return [
+            Row(s, RunSpec(s, "soft", "table2", duration, noise=noise)) for s in ("WO", "WF", "WV", "WT", "WFV", "WFT")
+        ]
+    if name == "table6":
+        return [
+            Row(s, RunSpec(s, "slope", "table5", duration, noise=noise)) for s in ("WO", "WF", "WV", "WT", "WFV", "WFT")
+        ]
+    raise InvalidInputError(f"unknown experiment {name!r}; choose table3, table4 or table6")
+
+
+@dataclass
+class ExperimentResult:
+    name: str
+    rows: list[Row]
+    seeds: list[int]
+    results: dict[str, list[RunResult]]
+
+    def mean(self, label: str) -> dict[str, float]:
+        runs = self.results[label]
+        out = {k: float(np.mean([r.metrics[k] for r in runs])) for k in METRIC_KEYS}
+        out.update({f"{k}.seed_std": float(np.std([r.metrics[k] for r in runs])) for k in METRIC_KEYS})
+        out["fell"] = int(sum(bool(r.metrics["fell"]) for r in runs))
+        out["joint_limit_violations"] = int(sum(r.metrics["joint_limit_violations"] for r in runs))
+        out["min_joint_margin"] = float(min(r.metrics["min_joint_margin"] for r in runs))
+        out["controller_error_ticks"] = int(sum(r.metrics["controller_error_ticks"] for r in runs))
+        out["real_time_factor"] = float(np.median([r.metrics["real_time_factor"] for r in runs]))
+        out["final_pitch_deg"] = float(np.mean([r.metrics.get("final_pitch_deg", np.nan) for r in runs]))
+        return out
+
+    def as_dict(self) -> dict:
+        return {
+            "experiment": self.name,
+            "seeds": self.seeds,
+            "rows": {row.label: self.mean(row.label) for row in self.rows},
+            "paper": {k: dict(zip(METRIC_KEYS, v, strict=True)) for k, v in PAPER[self.name].items()},
+            "runs": {label: [r.as_dict() for r in runs] for label, runs in self.results.items()},
+        }
+
+    def table(self) -> str:
+        """The table in the paper's layout: hexocp's mean over seeds, and the paper's values."""
+        paper = PAPER[self.name]
+        head = (
+            f"{'Experiment group':<16} {'Pitch (deg)':^27} {'Roll (deg)':^27}   "
+            f"{'paper: pitch':^15} {'paper: roll':^15}\n"
+            f"{'':<16} {'Max. Abs. TE':>13} {'Std. Dev.':>13} {'Max. Abs. TE':>13} {'Std. Dev.':>13}   "
+            f"{'TE':>7} {'std':>7} {'TE':>7} {'std':>7}  falls  limit-hits  ctl-errors"
+        )
+        lines = [head]
+        for row in self.rows:
+            m = self.mean(row.label)
+            p = paper.get(row.label)
+            ptxt = " ".join(f"{v:7.3f}" for v in p) if p else f"{'(not run in the paper)':>31}"
+            lines.append(
+                f"{row.label:<16} {m[METRIC_KEYS[0]]:13.3f} {m[METRIC_KEYS[1]]:13.3f} {m[METRIC_KEYS[2]]:13.3f} "
+                f"{m[METRIC_KEYS[3]]:13.3f}   {ptxt}  {m['fell']:5d}  {m['joint_limit_violations']:10d}  "
+                f"{m['controller_error_ticks']:10d}"
+            )
+        lines.append(f"(hexocp: mean over seeds {self.seeds}, MuJoCo; paper: the real robot, one run each)")
+        return "\n".join(lines)
+
+
+def run_experiment(
+    name: str,
+    seeds: int = 5,
+    duration: float = 60.0,
+    processes: int | None = None,
+    progress: bool = True,
+    noise: bool = True,
+) -> ExperimentResult:
+    """Run every row of ``name`` for seeds 0..seeds-1, in parallel across the cores."""
+    if seeds < 1:
+        raise InvalidInputError(f"seeds = {seeds} must be >= 1")
+    rows = grid(name, duration, noise)
+    specs, keys = [], []
+    for row in rows:
+        for seed in range(seeds):
+            specs.append(RunSpec(**{**row.spec.__dict__, "seed": seed}))
+            keys.append(row.label)
+    results = run_many(specs, processes=processes, record=True, progress=progress)
+    grouped: dict[str, list[RunResult]] = {row.label: [] for row in rows}
+    for key, res in zip(keys, results, strict=True):
+        res.metrics["final_pitch_deg"] = float(np.degrees(np.mean(res.traces["pitch"][-2000:])))
+        grouped[key].append(res)
+    return ExperimentResult(name, rows, list(range(seeds)), grouped)
+
+
+def write(result: ExperimentResult, out_dir: str | Path) -> list[Path]:
+    """Write ``<name>.json``, ``<name>.txt`` and the figures into ``out_dir``."""
+    from .plots import plot_attitudes, plot_swing_leg1
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / f"{result.name}.json", out / f"{result.name}.txt"]
+    paths[0].write_text(json.dumps(result.as_dict(), indent=2, default=_json_default))
+    paths[1].write_text(result.table() + "\n")
+    first = {row.label: result.results[row.label][0] for row in result.rows}
+    paths.append(plot_attitudes(first, out / f"{result.name}_attitude.png", title=f"{result.name}: seed 0"))
+    if result.name == "table6":
+        paths.append(plot_swing_leg1(first, out / f"{result.name}_swing_leg1.png"))
+    return paths
+
+
+def _json_default(x):
+    if isinstance(x, np.generic):
+        return x.item()
+    raise TypeError(type(x))
+
+
+__all__ = ["METRIC_KEYS", "PAPER", "ExperimentResult", "Row", "grid", "run_experiment", "write"]

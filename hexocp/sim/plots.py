@@ -1,0 +1,84 @@
+"""Figures like the paper's Figs. 11-13 and 15-17 (pitch and roll against time) and Fig. 16 (swing of leg 1).
+
+Needs matplotlib (``pip install hexocp[plot]``); the Agg backend is used, so no display is needed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..exceptions import OptionalDependencyError
+
+
+def _pyplot():
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as exc:  # pragma: no cover - matplotlib is in the plot extra
+        raise OptionalDependencyError("plots need matplotlib: pip install hexocp[plot]") from exc
+    return plt
+
+
+def plot_attitudes(results: dict, path: str | Path, title: str = "") -> Path:
+    """Pitch and roll [deg] against time [s], one line per scheme (Figs. 11-13, 15, 17).
+
+    Args:
+        results: label -> :class:`hexocp.sim.closed_loop.RunResult` with traces.
+    """
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    for label, res in results.items():
+        t = res.traces["time"]
+        axes[0].plot(t, np.degrees(res.traces["pitch"]), lw=0.8, label=label)
+        axes[1].plot(t, np.degrees(res.traces["roll"]), lw=0.8, label=label)
+    axes[0].set_ylabel("pitch [deg]")
+    axes[1].set_ylabel("roll [deg]")
+    axes[1].set_xlabel("time [s]")
+    axes[0].legend(ncol=6, fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_swing_leg1(results: dict, path: str | Path, cycle: int = 0) -> Path:
+    """Fig. 16: the planned (commanded) foot of leg 1 in the body frame C during one swing.
+
+    The swing of leg 1 in gait cycle ``cycle`` (the tripod lifts legs 1, 3, 5 at the start of each
+    cycle, for ``(1 - lam) T``), x and z in C [m], one line per scheme.
+    """
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for label, res in results.items():
+        tr = res.traces
+        T, lam, dt = tr["T"], tr["lam"], tr["dt"]
+        start = int(round(cycle * T / dt))
+        stop = int(round((cycle * T + (1 - lam) * T) / dt))
+        P = tr["foot1_C"][start:stop]
+        t = np.arange(len(P)) * dt
+        axes[0].plot(P[:, 0], P[:, 2], label=label)
+        axes[1].plot(t, P[:, 2], label=label)
+    axes[0].set_xlabel("x in C [m]")
+    axes[0].set_ylabel("z in C [m]")
+    axes[1].set_xlabel("swing time [s]")
+    axes[1].set_ylabel("z in C [m]")
+    axes[0].legend(fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"leg 1 swing, gait cycle {cycle} (cf. the paper's Fig. 16)")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+__all__ = ["plot_attitudes", "plot_swing_leg1"]

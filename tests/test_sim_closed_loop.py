@@ -1,0 +1,63 @@
+"""Closed-loop smoke tests: the controller (generated C when it builds) driving the MuJoCo robot."""
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco", reason="the sim extra (mujoco) is not installed")
+
+from hexocp.cli import main  # noqa: E402
+from hexocp.exceptions import InvalidInputError  # noqa: E402
+from hexocp.sim.closed_loop import RunSpec, run  # noqa: E402
+
+
+def test_runspec_validation():
+    with pytest.raises(InvalidInputError, match="scheme 'WX'"):
+        RunSpec(scheme="WX")
+    with pytest.raises(InvalidInputError, match="must exceed the settle time"):
+        RunSpec(duration=1.0)
+    with pytest.raises(InvalidInputError, match="attitude 'best'"):
+        RunSpec(attitude="best")
+
+
+def test_simulate_cli_json(capsys):
+    assert main(["simulate", "--scheme", "WT", "--terrain", "flat", "--duration", "3", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in (
+        "pitch.max_abs_te_deg",
+        "pitch.std_deg",
+        "roll.max_abs_te_deg",
+        "roll.std_deg",
+        "fell",
+        "joint_limit_violations",
+        "real_time_factor",
+    ):
+        assert key in out
+    assert out["fell"] is False and out["joint_limit_violations"] == 0
+    assert np.isfinite(out["real_time_factor"]) and out["real_time_factor"] > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scheme", ["WO", "WT"])
+def test_standing_on_flat_holds_attitude(scheme):
+    """Standing on flat ground (noisy sensors) holds pitch and roll within 0.1 deg."""
+    res = run(RunSpec(scheme=scheme, terrain="flat", duration=10.0, walk=False))
+    m = res.metrics
+    assert m["pitch.max_abs_te_deg"] < 0.1 and m["roll.max_abs_te_deg"] < 0.1, m
+    assert not m["fell"] and m["joint_limit_violations"] == 0
+
+
+@pytest.mark.slow
+def test_wt_beats_wo_on_soft_terrain(capsys):
+    """Fixed soft-terrain seed, 20 s of Table 2 walking: WT has smaller max |TE| of pitch and roll than WO."""
+    out = {s: run(RunSpec(scheme=s, terrain="soft", duration=20.0, seed=0)).metrics for s in ("WO", "WT")}
+    with capsys.disabled():
+        for s, m in out.items():
+            print(
+                f"\n{s}: pitch {m['pitch.max_abs_te_deg']:.3f}/{m['pitch.std_deg']:.3f} "
+                f"roll {m['roll.max_abs_te_deg']:.3f}/{m['roll.std_deg']:.3f} deg (max |TE| / std)"
+            )
+    for axis in ("pitch", "roll"):
+        assert out["WT"][f"{axis}.max_abs_te_deg"] < out["WO"][f"{axis}.max_abs_te_deg"]
+    assert not out["WT"]["fell"] and out["WT"]["joint_limit_violations"] == 0
