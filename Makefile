@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-slow lint venv clean
+.PHONY: demo test test-slow lint check bench venv clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,14 @@ test: $(STAMP)
 ## the slow tests only (CI runs them after `make test`)
 test-slow: $(STAMP)
 	$(PY) -m pytest -q -m slow
+
+## the committed solvers/ is what `hexocp codegen` generates
+check: $(STAMP)
+	$(VENV)/bin/hexocp codegen --check
+
+## speed: generated C vs CasADi vs Python, side by side
+bench: $(STAMP)
+	$(VENV)/bin/hexocp bench
 
 lint: $(STAMP)
 	$(PY) -m ruff check hexocp tests

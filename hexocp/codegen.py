@@ -854,6 +854,20 @@ def _manifest(robot, gens: Sequence[Generated], header: str, files: Mapping[str,
     }
 
 
+#: Sub-folder of the embedded OSQP force QP (scheme WF): OSQP's ``src/``, ``inc/`` names are generic.
+FORCE_QP_DIR = "force_qp"
+
+
+def _force_qp_files(robot) -> dict[str, bytes]:
+    """The embedded OSQP force QP (:func:`hexocp.force_codegen.generate_force_qp`), by relative path."""
+    from .force_codegen import generate_force_qp
+
+    with tempfile.TemporaryDirectory(prefix="hexocp-fqp-") as tmp:
+        root = Path(tmp) / FORCE_QP_DIR
+        paths = generate_force_qp(root, mass=robot.total_mass)
+        return {f"{FORCE_QP_DIR}/{p.relative_to(root).as_posix()}": p.read_bytes() for p in paths}
+
+
 def render(robot=None, registry: Iterable[FunctionSpec] | None = None) -> dict[str, bytes]:
     """Every generated file, ``{relative path: content}``, without writing ``solvers/``."""
     from . import codegen_templates as tpl
@@ -874,7 +888,9 @@ def render(robot=None, registry: Iterable[FunctionSpec] | None = None) -> dict[s
                  f"{LIB_NAME}.h": (Path(tmp) / f"{LIB_NAME}.h").read_bytes()}
     header = files[f"{LIB_NAME}.h"].decode()
     sizes = work_sizes_from_header(header)
-    files["CMakeLists.txt"] = tpl.cmake_lists(gens).encode()
+    files.update(_force_qp_files(robot))
+    force_sources = sorted(k for k in files if k.startswith(f"{FORCE_QP_DIR}/"))
+    files["CMakeLists.txt"] = (tpl.cmake_lists(gens) + tpl.force_qp_cmake(force_sources)).encode()
     files["example/main.c"] = tpl.example_main(robot, gens, sizes).encode()
     files["tests/test_hexocp.c"] = tpl.c_tests(robot, gens, sizes).encode()
     files["README.md"] = tpl.readme(gens).encode()

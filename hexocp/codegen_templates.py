@@ -759,3 +759,37 @@ int main(int argc, char **argv) {{
 
 
 __all__ = ["bench_harness", "c_array", "c_number", "c_tests", "cmake_lists", "column_major", "example_main", "readme"]
+
+
+def force_qp_cmake(sources: list[str]) -> str:
+    """CMake for the embedded OSQP force QP of scheme WF (``force_qp/``, :mod:`hexocp.force_codegen`).
+
+    Each group of sources gets its own flags: the hand-written solve wrapper the strict ones, the
+    CasADi-generated data function ``-Wno-unused-parameter`` more, OSQP's own sources the four
+    relaxations documented in :mod:`hexocp.force_codegen`.
+    """
+    from .force_codegen import OSQP_FLAGS
+
+    osqp_extra = " ".join(f for f in OSQP_FLAGS if f.startswith("-Wno-") and f != "-Wno-unused-parameter")
+    osqp = [s for s in sources if s.endswith(".c") and s not in ("force_qp/force_qp_solve.c", "force_qp/force_qp_data.c")]
+    listed = "\n  ".join(s for s in sources if s.endswith(".c"))
+    return f"""
+# The embedded OSQP force-distribution QP of scheme WF (hexocp.force_codegen), in force_qp/.
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  set(HEXOCP_OSQP_FLAGS ${{HEXOCP_GENERATED_FLAGS}} {osqp_extra})
+endif()
+add_library(hexocp_force_qp STATIC
+  {listed}
+)
+target_include_directories(hexocp_force_qp PUBLIC
+  ${{CMAKE_CURRENT_SOURCE_DIR}}/force_qp ${{CMAKE_CURRENT_SOURCE_DIR}}/force_qp/inc/public
+  ${{CMAKE_CURRENT_SOURCE_DIR}}/force_qp/inc/private)
+set_source_files_properties(force_qp/force_qp_solve.c PROPERTIES COMPILE_OPTIONS "${{HEXOCP_STRICT_FLAGS}}")
+set_source_files_properties(force_qp/force_qp_data.c PROPERTIES COMPILE_OPTIONS "${{HEXOCP_GENERATED_FLAGS}}")
+set_source_files_properties(
+  {" ".join(osqp)}
+  PROPERTIES COMPILE_OPTIONS "${{HEXOCP_OSQP_FLAGS}}")
+if(HEXOCP_LIBM)
+  target_link_libraries(hexocp_force_qp PUBLIC ${{HEXOCP_LIBM}})
+endif()
+"""

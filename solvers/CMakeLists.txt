@@ -55,3 +55,37 @@ if(HEXOCP_BUILD_TESTS)
     add_test(NAME example COMMAND hexocp_example)
   endif()
 endif()
+
+# The embedded OSQP force-distribution QP of scheme WF (hexocp.force_codegen), in force_qp/.
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  set(HEXOCP_OSQP_FLAGS ${HEXOCP_GENERATED_FLAGS} -Wno-unused-function -Wno-empty-body -Wno-parentheses -Wno-missing-field-initializers)
+endif()
+add_library(hexocp_force_qp STATIC
+  force_qp/force_qp_data.c
+  force_qp/force_qp_solve.c
+  force_qp/hexocp_force_workspace.c
+  force_qp/src/algebra_libs.c
+  force_qp/src/auxil.c
+  force_qp/src/csc_math.c
+  force_qp/src/csc_utils.c
+  force_qp/src/error.c
+  force_qp/src/kkt.c
+  force_qp/src/matrix.c
+  force_qp/src/osqp_api.c
+  force_qp/src/qdldl.c
+  force_qp/src/qdldl_interface.c
+  force_qp/src/scaling.c
+  force_qp/src/util.c
+  force_qp/src/vector.c
+)
+target_include_directories(hexocp_force_qp PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/force_qp ${CMAKE_CURRENT_SOURCE_DIR}/force_qp/inc/public
+  ${CMAKE_CURRENT_SOURCE_DIR}/force_qp/inc/private)
+set_source_files_properties(force_qp/force_qp_solve.c PROPERTIES COMPILE_OPTIONS "${HEXOCP_STRICT_FLAGS}")
+set_source_files_properties(force_qp/force_qp_data.c PROPERTIES COMPILE_OPTIONS "${HEXOCP_GENERATED_FLAGS}")
+set_source_files_properties(
+  force_qp/hexocp_force_workspace.c force_qp/src/algebra_libs.c force_qp/src/auxil.c force_qp/src/csc_math.c force_qp/src/csc_utils.c force_qp/src/error.c force_qp/src/kkt.c force_qp/src/matrix.c force_qp/src/osqp_api.c force_qp/src/qdldl.c force_qp/src/qdldl_interface.c force_qp/src/scaling.c force_qp/src/util.c force_qp/src/vector.c
+  PROPERTIES COMPILE_OPTIONS "${HEXOCP_OSQP_FLAGS}")
+if(HEXOCP_LIBM)
+  target_link_libraries(hexocp_force_qp PUBLIC ${HEXOCP_LIBM})
+endif()

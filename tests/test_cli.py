@@ -1,5 +1,7 @@
 import json
 
+import pytest
+
 from hexocp.cli import main
 
 
@@ -22,7 +24,11 @@ def test_info_bad_urdf_is_a_clean_error(capsys, tmp_path):
     assert "not found" in capsys.readouterr().err
 
 
-def test_demo_runs(capsys):
-    assert main(["demo"]) == 0
+@pytest.mark.slow
+def test_demo_runs(capsys, tmp_path):
+    """The Quick start's main job: kinematics, the embedded C example, and WO against WT on soft."""
+    assert main(["demo", "--duration", "6", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "max |ik(fk(J)) - J|" in out
+    assert "example exit code 0" in out
+    assert (tmp_path / "demo_soft_wo_wt.png").stat().st_size > 10_000
