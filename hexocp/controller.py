@@ -72,7 +72,9 @@ ATTITUDE_FILTER_TIME = 0.05
 #: that into planned excursions of about 0.3 deg. 0.1 s cuts the noise about 3 times.
 RATE_FILTER_TIME = 0.1
 #: Foot force [N] above which a descending swing foot (second half of its swing) counts as landed
-#: early: it stops where it is, fixed in the world, until its scheduled touchdown. About half of a
+#: early: it stops descending (its height in its slope frame is held) but keeps its planned x and y
+#: until its scheduled touchdown, so that it still lands where the next support phase needs it
+#: (stopping it altogether left it up to 0.2 m behind, beyond the Jx stroke before its lift-off). About half of a
 #: tripod foot's share of the weight (8.2 kN), so that a foot meeting soft ground a little before
 #: its planned depth still completes its descent, and 130 times the force sensors' noise (30 N).
 #: This is a hexocp addition, the same for every scheme: without it a position-controlled swing
@@ -126,7 +128,8 @@ MEMORY = VectorLayout(
         Field("tau_target", 3, "rad", "end attitude of the cycle's polynomial, in W"),
         Field("tau_estimate", 3, "rad", "attitude estimate: plan + filtered residual (Eqs. 7, 26, 38, 41)"),
         Field("tau_bias", 3, "rad", "low-pass filtered residual IMU attitude - planned attitude"),
-        Field("held", 6, "-", "1 for a swing foot stopped at an early touchdown (fixed in W)"),
+        Field("held", 6, "-", "1 for a swing foot that met the ground early (it stops descending)"),
+        Field("held_z", 6, "m", "height in its slope frame S at which a held swing foot stopped"),
         Field("vtau_estimate", 3, "rad/s", "attitude rate estimate: plan + filtered residual (Eq. 7)"),
         Field("vtau_bias", 3, "rad/s", "low-pass filtered residual IMU rate - planned rate"),
         Field("atau_estimate", 3, "rad/s^2", "attitude acceleration estimate: plan + filtered residual (Eq. 7)"),
@@ -392,9 +395,14 @@ class _Tick:
             "dmax": dmax,
             "tau_target": target,
             "tau_estimate": MEMORY.get(mem, "tau_estimate"),
-            "tau_bias": MEMORY.get(mem, "tau_bias"),
+            # the new plan starts at the estimate: its residuals restart from zero
+            "tau_bias": ca.DM.zeros(3),
             "held": MEMORY.get(mem, "held"),
-            **{f"{n}_{k}": MEMORY.get(mem, f"{n}_{k}") for n in ("vtau", "atau") for k in ("estimate", "bias")},
+            "held_z": MEMORY.get(mem, "held_z"),
+            "vtau_estimate": MEMORY.get(mem, "vtau_estimate"),
+            "atau_estimate": MEMORY.get(mem, "atau_estimate"),
+            "vtau_bias": ca.DM.zeros(3),
+            "atau_bias": ca.DM.zeros(3),
         }
         return ca.vertcat(*[values[f.name] for f in MEMORY.fields])
 
@@ -416,35 +424,26 @@ class _Tick:
         # Eqs. (22), (38): each swing leg in the slope frame it was planned in (at its lift-off)
         coeffs_sw = ca.reshape(MEMORY.get(mem, "swing_coeffs"), attitude.ORDER + 1, 3 * N_LEGS)
         slopes_sw = _legs(MEMORY.get(mem, "swing_slope"))
-        rows_sw = []
+        sup = MEMORY.get(mem, "cycle_support")
+        # early touchdown: a descending swing foot that meets the ground stops descending (its
+        # height in its slope frame S is held) and keeps its planned x, y until its touchdown
+        force = _legs(SENSORS.get(sens, "foot_force"))
+        held_prev, z_prev = MEMORY.get(mem, "held"), MEMORY.get(mem, "held_z")
+        rows, held, held_z = [], [], []
         for i in range(N_LEGS):
             p_i, _, _ = swing.eval_expr(coeffs_sw[:, 3 * i : 3 * i + 3], MEMORY.get(mem, "t3"), g["t_swing"][i])
-            rows_sw.append(swing.to_body_expr(p_i, tau_f, slopes_sw[i, :].T, self.scheme).T)
-        C_sw = ca.vertcat(*rows_sw)
-        sup = MEMORY.get(mem, "cycle_support")
-        # early touchdown: a descending swing foot that meets the ground stops there, fixed in W
-        force = _legs(SENSORS.get(sens, "foot_force"))
-        held_prev = MEMORY.get(mem, "held")
-        anchors = _legs(MEMORY.get(mem, "anchors"))
-        R_W = rot_zyx(tau_W[0], tau_W[1], tau_W[2])
-        rows, held, new_anchors = [], [], []
-        for i in range(N_LEGS):
             f_i = force[i, :].T
             f_norm = ca.if_else(kinematics.is_finite(f_i), ca.norm_2(f_i), 0.0)
             swinging = sup[i] < 0.5
             descending = g["t_swing"][i] >= 0.5 * MEMORY.get(mem, "t3")
             touch = ca.logic_and(ca.logic_and(swinging, descending), f_norm > TOUCHDOWN_FORCE)
-            new = ca.logic_and(touch, held_prev[i] < 0.5)
             held_i = ca.logic_and(swinging, ca.logic_or(held_prev[i] > 0.5, touch))
-            anchor_i = ca.if_else(new, R_W @ C_sw[i, :].T + W_Q, anchors[i, :].T)
-            fixed_i = (R_W.T @ (anchor_i - W_Q)).T
-            rows.append(
-                ca.if_else(
-                    ca.logic_or(sup[i] > 0.5, held_i), ca.if_else(sup[i] > 0.5, C_sup[i, :], fixed_i), C_sw[i, :]
-                )
-            )
+            z_i = ca.if_else(held_prev[i] > 0.5, z_prev[i], p_i[2])
+            p_i = ca.vertcat(p_i[0], p_i[1], ca.if_else(held_i, ca.fmax(z_i, p_i[2]), p_i[2]))
+            C_sw_i = swing.to_body_expr(p_i, tau_f, slopes_sw[i, :].T, self.scheme).T
+            rows.append(ca.if_else(sup[i] > 0.5, C_sup[i, :], C_sw_i))
             held.append(held_i)
-            new_anchors.append(anchor_i.T)
+            held_z.append(ca.if_else(held_i, z_i, 0.0))
         C_P = ca.vertcat(*rows)
         cycle_status = MEMORY.get(mem, "cycle_status")
         status = cycle_status + _bit(tr_bad, TickStatus.PARAM_INVALID)
@@ -452,7 +451,7 @@ class _Tick:
         mem_out[MEMORY.slice("t")] = t_new
         mem_out[MEMORY.slice("t_r")] = t_r
         mem_out[MEMORY.slice("held")] = ca.vertcat(*held)
-        mem_out[MEMORY.slice("anchors")] = _flat(ca.vertcat(*new_anchors))
+        mem_out[MEMORY.slice("held_z")] = ca.vertcat(*held_z)
         return mem_out, _flat(C_P), status
 
     def finish(self, mem_planned, C_P, status, mem_prev, sens, par):

@@ -327,18 +327,18 @@ static int test_hexocp_slope(void) {
 }
 
 static int test_hexocp_wo_step(void) {
-  static const casadi_real in0[250] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
+  static const casadi_real in0[256] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
   static const casadi_real in1[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* sensors [SI (see fields)] */
   static const casadi_real in2[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001}; /* parameters [SI (see fields)] */
-  static casadi_real out0[250]; /* memory_next [SI (see fields)] */
+  static casadi_real out0[256]; /* memory_next [SI (see fields)] */
   static casadi_real out1[18]; /* J_target [m, m, rad] */
   static casadi_real out2[1]; /* status [-] */
   int mem, rc, fails = 0;
   fails += check_api("hexocp_wo_step", hexocp_wo_step_n_in(), hexocp_wo_step_n_out(), 3, 3, hexocp_wo_step_work);
-  fails += check_dense("hexocp_wo_step", "memory", hexocp_wo_step_sparsity_in(0), 250, 1);
+  fails += check_dense("hexocp_wo_step", "memory", hexocp_wo_step_sparsity_in(0), 256, 1);
   fails += check_dense("hexocp_wo_step", "sensors", hexocp_wo_step_sparsity_in(1), 45, 1);
   fails += check_dense("hexocp_wo_step", "parameters", hexocp_wo_step_sparsity_in(2), 12, 1);
-  fails += check_dense("hexocp_wo_step", "memory_next", hexocp_wo_step_sparsity_out(0), 250, 1);
+  fails += check_dense("hexocp_wo_step", "memory_next", hexocp_wo_step_sparsity_out(0), 256, 1);
   fails += check_dense("hexocp_wo_step", "J_target", hexocp_wo_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wo_step", "status", hexocp_wo_step_sparsity_out(2), 1, 1);
   if (fails) return fails;
@@ -354,7 +354,7 @@ static int test_hexocp_wo_step(void) {
   hexocp_wo_step_release(mem);
   hexocp_wo_step_decref();
   if (rc != 0) return fail("hexocp_wo_step", "returned non-zero");
-  if (!all_finite(out0, 250)) fails += fail("hexocp_wo_step", "memory_next is not finite");
+  if (!all_finite(out0, 256)) fails += fail("hexocp_wo_step", "memory_next is not finite");
   if (!all_finite(out1, 18)) fails += fail("hexocp_wo_step", "J_target is not finite");
   if (!all_finite(out2, 1)) fails += fail("hexocp_wo_step", "status is not finite");
   if (!status_ok(out2, 1, 8447L)) fails += fail("hexocp_wo_step", "status is not 0 on the nominal input");
@@ -362,18 +362,18 @@ static int test_hexocp_wo_step(void) {
 }
 
 static int test_hexocp_wt_step(void) {
-  static const casadi_real in0[250] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., -0.3700302545, -0.233250300913, -0.386733600857, 0.31923844619, 0.303813417156, 0.393636514402, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
+  static const casadi_real in0[256] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., -0.3700302545, -0.233250300913, -0.386733600857, 0.31923844619, 0.303813417156, 0.393636514402, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
   static const casadi_real in1[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* sensors [SI (see fields)] */
   static const casadi_real in2[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001}; /* parameters [SI (see fields)] */
-  static casadi_real out0[250]; /* memory_next [SI (see fields)] */
+  static casadi_real out0[256]; /* memory_next [SI (see fields)] */
   static casadi_real out1[18]; /* J_target [m, m, rad] */
   static casadi_real out2[1]; /* status [-] */
   int mem, rc, fails = 0;
   fails += check_api("hexocp_wt_step", hexocp_wt_step_n_in(), hexocp_wt_step_n_out(), 3, 3, hexocp_wt_step_work);
-  fails += check_dense("hexocp_wt_step", "memory", hexocp_wt_step_sparsity_in(0), 250, 1);
+  fails += check_dense("hexocp_wt_step", "memory", hexocp_wt_step_sparsity_in(0), 256, 1);
   fails += check_dense("hexocp_wt_step", "sensors", hexocp_wt_step_sparsity_in(1), 45, 1);
   fails += check_dense("hexocp_wt_step", "parameters", hexocp_wt_step_sparsity_in(2), 12, 1);
-  fails += check_dense("hexocp_wt_step", "memory_next", hexocp_wt_step_sparsity_out(0), 250, 1);
+  fails += check_dense("hexocp_wt_step", "memory_next", hexocp_wt_step_sparsity_out(0), 256, 1);
   fails += check_dense("hexocp_wt_step", "J_target", hexocp_wt_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wt_step", "status", hexocp_wt_step_sparsity_out(2), 1, 1);
   if (fails) return fails;
@@ -389,7 +389,7 @@ static int test_hexocp_wt_step(void) {
   hexocp_wt_step_release(mem);
   hexocp_wt_step_decref();
   if (rc != 0) return fail("hexocp_wt_step", "returned non-zero");
-  if (!all_finite(out0, 250)) fails += fail("hexocp_wt_step", "memory_next is not finite");
+  if (!all_finite(out0, 256)) fails += fail("hexocp_wt_step", "memory_next is not finite");
   if (!all_finite(out1, 18)) fails += fail("hexocp_wt_step", "J_target is not finite");
   if (!all_finite(out2, 1)) fails += fail("hexocp_wt_step", "status is not finite");
   if (!status_ok(out2, 1, 8447L)) fails += fail("hexocp_wt_step", "status is not 0 on the nominal input");
