@@ -128,14 +128,16 @@ MEMORY = VectorLayout(
         Field("tau_target", 3, "rad", "end attitude of the cycle's polynomial, in W"),
         Field("tau_estimate", 3, "rad", "attitude estimate: plan + filtered residual (Eqs. 7, 26, 38, 41)"),
         Field("tau_bias", 3, "rad", "low-pass filtered residual IMU attitude - planned attitude"),
-        Field("held", 6, "-", "1 for a swing foot that met the ground early (it stops descending)"),
-        Field("held_z", 6, "m", "height in its slope frame S at which a held swing foot stopped"),
         Field("vtau_estimate", 3, "rad/s", "attitude rate estimate: plan + filtered residual (Eq. 7)"),
         Field("vtau_bias", 3, "rad/s", "low-pass filtered residual IMU rate - planned rate"),
         Field("atau_estimate", 3, "rad/s^2", "attitude acceleration estimate: plan + filtered residual (Eq. 7)"),
         Field("atau_bias", 3, "rad/s^2", "low-pass filtered residual IMU acceleration - planned acceleration"),
+        Field("held", 6, "-", "1 for a swing foot that met the ground early (it stops descending)"),
+        Field("held_z", 6, "m", "height in its slope frame S at which a held swing foot stopped"),
     ),
 )
+#: The memory fields written by the attitude estimate (contiguous in MEMORY).
+ESTIMATE_FIELDS = ("tau_estimate", "tau_bias", "vtau_estimate", "vtau_bias", "atau_estimate", "atau_bias")
 
 
 def _legs(flat):
@@ -284,16 +286,16 @@ class _Tick:
         bias = ca.if_else(first, ca.DM.zeros(3), bias_prev + gain * (residual - bias_prev))
         estimate = ca.if_else(first, tau, pred + bias)
         estimate[0] = _wrap(estimate[0])
-        out = ca.SX(mem)
-        out[MEMORY.slice("tau_bias")] = bias
-        out[MEMORY.slice("tau_estimate")] = estimate
+        values = {"tau_estimate": estimate, "tau_bias": bias}
         gain_r = dt / (RATE_FILTER_TIME + dt)
         for name, planned in (("vtau", v_pred), ("atau", a_pred)):
             raw, prev = SENSORS.get(sens, name), MEMORY.get(mem, f"{name}_bias")
             b = ca.if_else(first, ca.DM.zeros(3), prev + gain_r * ((raw - planned) - prev))
-            out[MEMORY.slice(f"{name}_bias")] = b
-            out[MEMORY.slice(f"{name}_estimate")] = ca.if_else(first, raw, planned + b)
-        return ca.if_else(self.sensors_ok(sens), out, mem)
+            values[f"{name}_bias"] = b
+            values[f"{name}_estimate"] = ca.if_else(first, raw, planned + b)
+        new = ca.vertcat(*[values[n] for n in ESTIMATE_FIELDS])
+        old = ca.vertcat(*[MEMORY.get(mem, n) for n in ESTIMATE_FIELDS])
+        return ca.if_else(self.sensors_ok(sens), new, old)
 
     # -- the cycle-start condition ------------------------------------------------------------
     def cycle_flag(self, s: _Symbols):
@@ -455,7 +457,7 @@ class _Tick:
         return mem_out, _flat(C_P), status
 
     def finish(self, mem_planned, C_P, status, mem_prev, sens, par):
-        """IK and the safety layer: (memory', J[18], status)."""
+        """IK and the safety layer: ``(J[18], status, hold)``; ``hold`` freezes the memory."""
         robot = self.robot
         par_s, _ = _sanitised_params(par)
         dt = PARAMETERS.get(par_s, "dt")
@@ -482,14 +484,9 @@ class _Tick:
         status = status + _bit(failed, TickStatus.IK_FAILED) + _bit(clamped, TickStatus.JOINT_LIMIT_CLAMPED)
         status = status + _bit(ca.logic_and(limited, ca.logic_not(hold)), TickStatus.RATE_LIMITED)
         status = ca.if_else(sens_ok, status, int(TickStatus.SENSOR_NONFINITE))
-        mem_out = ca.SX(mem_planned)
-        mem_out[MEMORY.slice("J_cmd")] = J_out
-        mem_out[MEMORY.slice("initialized")] = 1
-        frozen = ca.SX(mem_prev)
-        frozen[MEMORY.slice("J_cmd")] = J_prev
-        mem_out = ca.if_else(hold, frozen, mem_out)
-        # a held first tick keeps initialized = 0 so the next good tick starts a cycle
-        return mem_out, J_out, status
+        # the memory follows (StepFunctions.finish): the planned one, or on a hold the previous one
+        # (frozen; a held first tick keeps initialized = 0 so the next good tick starts a cycle)
+        return J_out, status, hold
 
 
 def _name(scheme: str, what: str) -> str:
@@ -512,20 +509,33 @@ class StepFunctions:
 
     @cached_property
     def sanitize(self) -> ca.Function:
-        """``<s>_memory_check(memory) -> memory_safe, bad``: a non-finite memory restarts from zeros."""
+        """``<s>_memory_check(memory) -> memory_safe, bad``: a non-finite memory restarts from zeros.
+
+        The check is one sum (NaN and inf propagate through it, and so does an overflow), and the
+        restart a short-circuit selection (a copy in the generated C).
+        """
         m = ca.SX.sym("memory", MEMORY.size)
-        ok = kinematics.is_finite(m)
-        return ca.Function(
-            _name(self.scheme, "memory_check"), [m], [ca.if_else(ok, m, ca.DM.zeros(MEMORY.size)), ca.logic_not(ok)]
-        )
+        check = ca.Function(_name(self.scheme, "memory_ok"), [m], [ca.fabs(ca.sum1(m)) < 1e300])
+        mx = ca.MX.sym("memory", MEMORY.size)
+        ok = check(mx)
+        safe = ca.if_else(ok, mx, ca.MX.zeros(MEMORY.size), True)
+        return ca.Function(_name(self.scheme, "memory_check"), [mx], [safe, 1 - ok])
 
     @cached_property
     def estimator(self) -> ca.Function:
         """``<s>_estimate(memory, sensors, parameters) -> memory``: the attitude estimate of the tick."""
         s = _symbols()
-        return ca.Function(
-            _name(self.scheme, "estimate"), [s.mem, s.sens, s.par], [self._tick.estimate(s.mem, s.sens, s.par)]
+        block = ca.Function(
+            _name(self.scheme, "estimate_block"), [s.mem, s.sens, s.par], [self._tick.estimate(s.mem, s.sens, s.par)]
         )
+        mx = [
+            ca.MX.sym("memory", MEMORY.size),
+            ca.MX.sym("sensors", SENSORS.size),
+            ca.MX.sym("parameters", PARAMETERS.size),
+        ]
+        first, last = MEMORY.slice(ESTIMATE_FIELDS[0]).start, MEMORY.slice(ESTIMATE_FIELDS[-1]).stop
+        out = ca.vertcat(mx[0][:first], block(*mx), mx[0][last:])
+        return ca.Function(_name(self.scheme, "estimate"), mx, [out])
 
     @cached_property
     def keep(self) -> ca.Function:
@@ -572,11 +582,33 @@ class StepFunctions:
         """
         s = _symbols()
         mp, cp, st = ca.SX.sym("memory_planned", MEMORY.size), ca.SX.sym("C_P", 18), ca.SX.sym("status")
-        outs = self._tick.finish(mp, cp, st, s.mem, s.sens, s.par)
+        safety = ca.Function(
+            _name(self.scheme, "safety"),
+            [mp, cp, st, s.mem, s.sens, s.par],
+            list(self._tick.finish(mp, cp, st, s.mem, s.sens, s.par)),
+        )
+        mx = [
+            ca.MX.sym(n, k)
+            for n, k in (
+                ("memory_planned", MEMORY.size),
+                ("C_P", 18),
+                ("plan_status", 1),
+                ("memory", MEMORY.size),
+                ("sensors", SENSORS.size),
+                ("parameters", PARAMETERS.size),
+            )
+        ]
+        mem_p, mem_prev = mx[0], mx[3]
+        J, status, hold = safety(*mx)
+        # short-circuit selections: plain copies in the generated C, not one branch per entry
+        base = ca.if_else(hold, mem_prev, mem_p, True)
+        initialized = ca.if_else(hold, mem_prev[MEMORY.slice("initialized")], 1, True)
+        j, i = MEMORY.slice("J_cmd"), MEMORY.slice("initialized")
+        mem_next = ca.vertcat(base[: i.start], initialized, base[i.stop : j.start], J, base[j.stop :])
         return ca.Function(
             _name(self.scheme, "finish"),
-            [mp, cp, st, s.mem, s.sens, s.par],
-            list(outs),
+            mx,
+            [mem_next, J, status],
             ["memory_planned", "C_P", "plan_status", "memory", "sensors", "parameters"],
             ["memory_next", "J", "status"],
         )

@@ -139,10 +139,10 @@ const casadi_int* hexocp_wo_step_sparsity_in(casadi_int i);
 const casadi_int* hexocp_wo_step_sparsity_out(casadi_int i);
 int hexocp_wo_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hexocp_wo_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hexocp_wo_step_SZ_ARG 16
-#define hexocp_wo_step_SZ_RES 12
+#define hexocp_wo_step_SZ_ARG 18
+#define hexocp_wo_step_SZ_RES 14
 #define hexocp_wo_step_SZ_IW 0
-#define hexocp_wo_step_SZ_W 1986
+#define hexocp_wo_step_SZ_W 2497
 int hexocp_wt_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hexocp_wt_step_checkout(void);
 void hexocp_wt_step_release(int mem);
@@ -157,10 +157,10 @@ const casadi_int* hexocp_wt_step_sparsity_in(casadi_int i);
 const casadi_int* hexocp_wt_step_sparsity_out(casadi_int i);
 int hexocp_wt_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hexocp_wt_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hexocp_wt_step_SZ_ARG 16
-#define hexocp_wt_step_SZ_RES 12
+#define hexocp_wt_step_SZ_ARG 18
+#define hexocp_wt_step_SZ_RES 14
 #define hexocp_wt_step_SZ_IW 0
-#define hexocp_wt_step_SZ_W 2287
+#define hexocp_wt_step_SZ_W 2497
 void hexocp_casadi_version(int* major, int* minor, int* patch);
 int hexocp_casadi_int_size(void);
 int hexocp_casadi_real_size(void);

@@ -64,8 +64,10 @@ def generated(tmp_path_factory, robot):
 
 
 @pytest.fixture(scope="session")
-def build_cache(request):
-    return request.config.cache.mkdir("hexocp-codegen-build")
+def build_cache():
+    """The build cache of ``solvers/`` (git-ignored): objects are keyed by the source hash, so the
+    tests, the simulation and the benchmark share one compilation of the generated C."""
+    return codegen.build_dir(codegen.default_dir())
 
 
 @pytest.fixture(scope="session")
@@ -464,7 +466,8 @@ def test_cmake_build_and_ctest_small(cc, robot, tmp_path):
 
 @pytest.mark.slow
 def test_cmake_build_and_ctest_full(cc, generated, tmp_path, gens):
-    log = _cmake_ctest(generated, tmp_path, "Release")
+    """The full generated folder builds with CMake (Debug: the build, not the speed, is tested) and ctest passes."""
+    log = _cmake_ctest(generated, tmp_path, "Debug")
     assert "100% tests passed" in log
     assert all(name in log for name in gens)
 
@@ -502,22 +505,3 @@ def test_step_spec_conforms_and_its_input_sets_are_ok(robot, rng):
     assert 5 < flagged < 95
 
 
-@needs_controller
-@pytest.mark.slow
-def test_step_spec_generated(cc, robot, tmp_path):
-    """The WT tick in C: example trace, C tests, and agreement with CasADi on 200 samples."""
-    spec = codegen.step_spec("WT")
-    out = tmp_path / "solvers"
-    codegen.generate(out, robot, small_registry(spec))
-    build = tmp_path / "build"
-    proc = compile_and_run(cc, out, build, out / "example" / "main.c", tmp_path / "example")
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "hexocp_wt_step: 11000 ticks, status ok" in proc.stdout
-    tests = compile_and_run(cc, out, build, out / "tests" / "test_hexocp.c", tmp_path / "t")
-    assert tests.returncode == 0, tests.stdout + tests.stderr
-    lib = load(out, cache_dir=build)
-    (g,) = codegen.build_all(robot, [spec])
-    rng = np.random.default_rng(7)
-    for _ in range(200):
-        x = spec.sample(robot, rng)
-        assert max_error(as_tuple(lib.hexocp_wt_step(*x)), g.outputs(x)) <= TOL

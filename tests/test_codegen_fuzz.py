@@ -27,7 +27,7 @@ WHOLE_INPUT_VALUES = (np.nan, np.inf, -np.inf, 1e300, -1e300)
 def fuzz_lib(tmp_path_factory, robot, request):
     need_tool("C compiler", find_compiler())
     generated = shared_generated(tmp_path_factory, robot)
-    return load(generated, cache_dir=request.config.cache.mkdir("hexocp-codegen-build"))
+    return load(generated, cache_dir=codegen.build_dir(codegen.default_dir()))
 
 
 @pytest.fixture(scope="module")
