@@ -9,6 +9,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--json", action="store_true", help="print {<case>.<implementation>: {median_ns, ...}}")
     parser.add_argument("--repeat", type=int, default=20, help="timed batches per case (default 20)")
     parser.add_argument("--only", nargs="+", default=None, metavar="NAME", help="only these registered functions")
+    parser.add_argument("--no-force", action="store_true", help="leave out the force QP cases (force_qp.*)")
 
 
 def run(args) -> int:
@@ -24,5 +25,17 @@ def run(args) -> int:
             raise CodegenError(f"unknown functions {unknown}; registered: {[s.name for s in REGISTRY]}")
         registry = [s for s in REGISTRY if s.name in args.only]
     results = run_bench(repeat=args.repeat, registry=registry)
-    print(json.dumps(results, indent=2, sort_keys=True) if args.json else format_table(results))
+    force = {}
+    if not args.no_force and not args.only:
+        from ..bench_force import run as run_force
+
+        force = run_force()
+    if args.json:
+        print(json.dumps({**results, **force}, indent=2, sort_keys=True))
+    else:
+        print(format_table(results))
+        if force:
+            print("\nforce QP (scheme WF), walking workload, 2000 ticks: median / p99 [us], median iterations")
+            for name, r in force.items():
+                print(f"  {name:<24}{r['median_ns'] / 1e3:9.1f}{r['p99_ns'] / 1e3:9.1f}{r['median_iter']:7.0f}")
     return 0
