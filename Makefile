@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-slow lint check bench venv clean
+.PHONY: demo test test-slow test-heavy lint check bench venv clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,10 @@ test: $(STAMP)
 ## the slow tests only (CI runs them after `make test`)
 test-slow: $(STAMP)
 	$(PY) -m pytest -q -m slow
+
+## the heavy tests (the production attitude-OCP C, about 6 minutes of compilation)
+test-heavy: $(STAMP)
+	$(PY) -m pytest -q -m heavy
 
 ## the committed solvers/ is what `hexocp codegen` generates
 check: $(STAMP)

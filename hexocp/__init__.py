@@ -7,10 +7,21 @@ Stage 1 (body attitude): :mod:`hexocp.attitude` (Eqs. 4-8, 18, 19), :mod:`hexocp
 (Eqs. 9-17 as ERRATA.md defines them), :mod:`hexocp.tr_bound`, :mod:`hexocp.domain_tables`.
 Stage 2 (legs): :mod:`hexocp.terrain` (Eqs. 20-21), :mod:`hexocp.swing` (Eqs. 22-38),
 :mod:`hexocp.support` (Eqs. 39-42), :mod:`hexocp.gait`. The tick: :mod:`hexocp.controller`.
-WF / WV: :mod:`hexocp.force`, :mod:`hexocp.impedance`, :mod:`hexocp.virtual_model`.
+WF / WV: :mod:`hexocp.force`, :mod:`hexocp.impedance`, :mod:`hexocp.virtual_model`,
+:mod:`hexocp.schemes`. Stage 1 as an optimal-control problem: :mod:`hexocp.attitude_ocp`.
+Embedded C: :mod:`hexocp.codegen`; simulation: :mod:`hexocp.sim` (needs ``hexocp[sim]``).
 """
 
 from .attitude import TrStatus, attitude_coeffs, attitude_eval, check_tr, clamp_tau_dir
+from .attitude_ocp import (
+    AttitudeOCPSpec,
+    OCPSolution,
+    OCPStatus,
+    online_solver_function,
+    paper_plan,
+    solve_offline,
+    solve_online,
+)
 from .controller import ERROR_BITS, MEMORY, Controller, TickStatus, step_function, step_functions
 from .domain import (
     DomainResult,
@@ -43,8 +54,9 @@ from .layout import PARAMETERS, SENSORS
 from .presets import WalkingParameters, load_preset, preset_names
 from .robot import Leg, Robot, default_urdf_path, load_robot
 from .rotations import euler_zyx, rotation_matrix
-from .swing import SwingPlan, plan_swing, swing_eval_function, swing_plan_function
+from .schemes import SCHEMES, CorrectedController, SchemeSpec, make_controller
 from .support import support_anchor, support_feet
+from .swing import SwingPlan, plan_swing, swing_eval_function, swing_plan_function
 from .terrain import SlopeStatus, fit_plane, slope_angles, slope_function
 from .tr_bound import TrBound, tr_lower_bound
 from .virtual_model import VirtualModelSpec, virtual_model
@@ -52,6 +64,17 @@ from .virtual_model import VirtualModelSpec, virtual_model
 __version__ = "0.1.0"
 
 __all__ = [
+    "AttitudeOCPSpec",
+    "OCPSolution",
+    "OCPStatus",
+    "online_solver_function",
+    "paper_plan",
+    "solve_offline",
+    "solve_online",
+    "SCHEMES",
+    "CorrectedController",
+    "SchemeSpec",
+    "make_controller",
     "CodegenError",
     "Controller",
     "DomainEmptyError",

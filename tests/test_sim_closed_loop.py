@@ -19,6 +19,8 @@ def test_runspec_validation():
         RunSpec(duration=1.0)
     with pytest.raises(InvalidInputError, match="attitude 'best'"):
         RunSpec(attitude="best")
+    with pytest.raises(InvalidInputError, match="not wired into the controller yet"):
+        RunSpec(attitude="ocp")
 
 
 def test_simulate_cli_json(capsys):

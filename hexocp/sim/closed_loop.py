@@ -42,7 +42,8 @@ class RunSpec:
         seed: terrain and sensor-noise seed.
         noise: add the IMU / encoder / force sensor noise of ``hexocp.sim.SimConfig``.
         T_r: adjustment time [s] overriding the preset's (Table 3), or None.
-        attitude: Stage 1 of WT / WFT: ``"paper"`` (domain + Eq. 18 clamp) or ``"ocp"``.
+        attitude: Stage 1 of WT / WFT: ``"paper"`` (domain + Eq. 18 clamp); ``"ocp"`` is refused
+            for now (the online OCP is too slow for the 1 ms tick, see hexocp.attitude_ocp).
         implementation: WO / WT tick in ``"c"``, ``"casadi"``, or ``"auto"`` (C if it builds).
         walk: False keeps the robot standing (step lengths zero).
         settle_time: metrics start here [s].
@@ -69,6 +70,12 @@ class RunSpec:
             raise InvalidInputError(f"implementation {self.implementation!r} is not one of {IMPLEMENTATIONS}")
         if self.attitude not in ("paper", "ocp"):
             raise InvalidInputError(f"attitude {self.attitude!r} must be 'paper' or 'ocp'")
+        if self.attitude == "ocp":
+            raise InvalidInputError(
+                "attitude='ocp' is not wired into the controller yet: the online attitude OCP "
+                "(hexocp.attitude_ocp) takes about 1.5 ms per solve in C, more than the 1 ms tick; "
+                "use hexocp.attitude_ocp.solve_offline / solve_online outside the loop"
+            )
 
     def label(self) -> str:
         extra = f" T_r={self.T_r:g}s" if self.T_r is not None else ""
@@ -127,7 +134,7 @@ def make_controller(robot, spec: RunSpec):
     from ..exceptions import CodegenError
 
     params = _parameters(spec)
-    if spec.scheme in ("WO", "WT") and spec.attitude == "paper":
+    if spec.scheme in ("WO", "WT"):
         if spec.implementation in ("auto", "c"):
             try:
                 return Controller(robot, params, spec.scheme, step=_c_step(spec.scheme)), "c"
@@ -137,8 +144,6 @@ def make_controller(robot, spec: RunSpec):
         return Controller(robot, params, spec.scheme), "casadi"
     from ..schemes import make_controller as make_scheme
 
-    if spec.attitude == "ocp":
-        return make_scheme(robot, params, spec.scheme, attitude="ocp"), "casadi"
     return make_scheme(robot, params, spec.scheme), "casadi"
 
 
