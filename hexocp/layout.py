@@ -107,4 +107,21 @@ PARAMETERS = VectorLayout(
     ),
 )
 
-__all__ = ["Field", "PARAMETERS", "SENSORS", "VectorLayout"]
+def as_vector(x, n: int, name: str) -> np.ndarray:
+    """``x`` as a finite float vector of ``n`` values, or an InvalidInputError naming it."""
+    arr = np.asarray(x, dtype=float).reshape(-1)
+    if arr.size != n:
+        raise InvalidInputError(f"{name} must have {n} values, got {arr.shape=}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{name} = {arr.tolist()} is not finite")
+    return arr
+
+
+def as_parameters(params) -> np.ndarray:
+    """A PARAMETERS vector from a vector or from anything with ``.vector()`` (a WalkingParameters)."""
+    if hasattr(params, "vector"):
+        params = params.vector()
+    return as_vector(params, PARAMETERS.size, "params (PARAMETERS layout)")
+
+
+__all__ = ["Field", "PARAMETERS", "SENSORS", "VectorLayout", "as_parameters", "as_vector"]

@@ -32,7 +32,7 @@ import casadi as ca
 import numpy as np
 
 from .exceptions import InvalidInputError
-from .layout import PARAMETERS
+from .layout import PARAMETERS, as_parameters, as_vector
 from .rotations import rot_zyx, rotation_matrix
 
 #: Below |phi| < PHI_SERIES [rad] the turn matrix V(phi) uses its Taylor series (error < 1e-17).
@@ -213,19 +213,8 @@ _SUPPORT = support_function()
 # ---------------------------------------------------------------------------------------------
 
 
-def _vec(x, n, name) -> np.ndarray:
-    arr = np.asarray(x, dtype=float).reshape(-1)
-    if arr.size != n:
-        raise InvalidInputError(f"{name} must have {n} values, got {arr.shape=}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(f"{name} = {arr.tolist()} is not finite")
-    return arr
-
-
-def _params(params) -> np.ndarray:
-    if hasattr(params, "vector"):
-        params = params.vector()
-    return _vec(params, PARAMETERS.size, "params (PARAMETERS layout)")
+_vec = as_vector
+_params = as_parameters
 
 
 def body_twist(S_x: float, S_y: float, S_theta: float, T: float, lam: float) -> np.ndarray:

@@ -58,7 +58,7 @@ import numpy as np
 
 from .exceptions import InvalidInputError
 from .kinematics import is_finite
-from .layout import PARAMETERS
+from .layout import PARAMETERS, as_parameters, as_vector
 from .rotations import rot_z, rot_zyx
 from .support import turn_matrix_expr, twist_expr
 
@@ -355,19 +355,8 @@ def _leg_eval_function(scheme: str) -> ca.Function:
 # ---------------------------------------------------------------------------------------------
 
 
-def _vec(x, n, name) -> np.ndarray:
-    arr = np.asarray(x, dtype=float).reshape(-1)
-    if arr.size != n:
-        raise InvalidInputError(f"{name} must have {n} values, got {arr.shape=}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(f"{name} = {arr.tolist()} is not finite")
-    return arr
-
-
-def _params(params) -> np.ndarray:
-    if hasattr(params, "vector"):
-        params = params.vector()
-    return _vec(params, PARAMETERS.size, "params (PARAMETERS layout)")
+_vec = as_vector
+_params = as_parameters
 
 
 @dataclass(frozen=True)
