@@ -48,7 +48,7 @@ def _embedded() -> None:
     else:
         print("  solvers/ is exactly what `hexocp codegen` generates from the URDF")
     directory = codegen.default_dir()
-    print("  compiling hexocp.c (cached in solvers/build/; the first build takes a minute or two) ...")
+    print("  compiling hexocp.c (cached in solvers/build/; the first build takes a few minutes) ...")
     obj = codegen.build_object(directory)
     lib = codegen.load(directory)
     example = obj.with_name("hexocp_example")
