@@ -56,7 +56,6 @@ import numpy as np
 from . import attitude, domain, gait, kinematics, support, swing, terrain
 from .exceptions import InvalidInputError
 from .layout import PARAMETERS, SENSORS, Field, VectorLayout
-from .rotations import rot_zyx
 
 N_LEGS = 6
 #: Time constant of the first-order low-pass filter on the IMU attitude [s], used for the initial
@@ -697,11 +696,6 @@ class Controller:
 
     def memory_dict(self) -> dict[str, np.ndarray]:
         return MEMORY.unpack(self.memory)
-
-
-def world_rotation(tau):
-    """``R(tau)`` (ZYX) as a CasADi matrix (re-exported for the simulation's replay)."""
-    return rot_zyx(tau[0], tau[1], tau[2])
 
 
 __all__ = [
