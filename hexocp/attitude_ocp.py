@@ -87,6 +87,7 @@ from .attitude import clamp_tau_dir, coeffs_expr, eval_expr
 from .domain import MARGIN_TOL, MIN_SUPPORT, SEARCH_LIMIT, adjustable_domain, support_mask
 from .exceptions import InvalidInputError, TimeDomainError
 from .kinematics import as_legs, fk_expr, is_finite, leg_ik
+from .layout import as_vector
 from .support import anchor_expr, support_expr
 
 N_LEGS = 6
@@ -780,12 +781,7 @@ def _finish(spec, x, g, pre, done, tau_safe, T_safe, lbg, ubg):
 
 
 def _vec3(x, name) -> np.ndarray:
-    arr = np.asarray(x, dtype=float).reshape(-1)
-    if arr.size != 3:
-        raise InvalidInputError(f"{name} must have 3 values, got {arr.shape=}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(f"{name} = {arr.tolist()} is not finite")
-    return arr
+    return as_vector(x, 3, name)
 
 
 @dataclass(frozen=True, eq=False)

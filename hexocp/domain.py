@@ -56,6 +56,7 @@ import numpy as np
 from .attitude import normalised_coeffs
 from .exceptions import DomainEmptyError, InvalidInputError, KinematicsError, SupportSetError, TimeDomainError
 from .kinematics import as_legs, fk_expr, is_finite
+from .layout import as_vector
 from .rotations import rot_x, rot_y, rot_z, rot_zyx_vec, rotation_matrix
 
 #: Search limit of the bracket scan on each side [rad] (35 deg).
@@ -510,12 +511,7 @@ def _check_count(mask, support):
 
 
 def _vec3(x, name) -> np.ndarray:
-    arr = np.asarray(x, dtype=float).reshape(-1)
-    if arr.size != 3:
-        raise InvalidInputError(f"{name} must have 3 values, got {arr.shape=}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(f"{name} = {arr.tolist()} is not finite")
-    return arr
+    return as_vector(x, 3, name)
 
 
 def _check_T_r(T_r) -> float:
