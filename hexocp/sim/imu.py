@@ -26,7 +26,12 @@ def quat_to_zyx(quat) -> np.ndarray:
     The quaternion is normalised first. Pitch is in [-pi/2, pi/2], as in
     :func:`hexocp.rotations.euler_zyx`.
     """
-    w, x, y, z = np.asarray(quat, dtype=float).tolist()
+    return np.array(quat_to_zyx_floats(*np.asarray(quat, dtype=float).tolist()))
+
+
+def quat_to_zyx_floats(w: float, x: float, y: float, z: float) -> tuple[float, float, float]:
+    """:func:`quat_to_zyx` of Python floats, as a tuple (the simulator's per-tick path: pure-Python
+    math is several times faster than numpy on a few values, and gives the same bits)."""
     n = math.sqrt(w * w + x * x + y * y + z * z)
     w, x, y, z = w / n, x / n, y / n, z / n
     r00 = 1.0 - 2.0 * (y * y + z * z)
@@ -34,7 +39,7 @@ def quat_to_zyx(quat) -> np.ndarray:
     r20 = 2.0 * (x * z - w * y)
     r21 = 2.0 * (y * z + w * x)
     r22 = 1.0 - 2.0 * (x * x + y * y)
-    return np.array([math.atan2(r10, r00), math.atan2(-r20, math.hypot(r21, r22)), math.atan2(r21, r22)])
+    return math.atan2(r10, r00), math.atan2(-r20, math.hypot(r21, r22)), math.atan2(r21, r22)
 
 
 def zyx_rate_matrix(tau) -> np.ndarray:
@@ -57,11 +62,14 @@ def zyx_rates(tau, omega_body) -> np.ndarray:
         tau: ZYX angles ``[yaw, pitch, roll]`` [rad].
         omega_body: angular velocity of the body in its own frame C [rad/s] (a gyro's output).
     """
-    pitch, roll = float(tau[1]), float(tau[2])
-    wx, wy, wz = np.asarray(omega_body, dtype=float).tolist()
+    return np.array(zyx_rates_floats(float(tau[1]), float(tau[2]), *np.asarray(omega_body, dtype=float).tolist()))
+
+
+def zyx_rates_floats(pitch: float, roll: float, wx: float, wy: float, wz: float) -> tuple[float, float, float]:
+    """:func:`zyx_rates` of Python floats (pitch, roll and the three gyro axes), as a tuple."""
     sr, cr = math.sin(roll), math.cos(roll)
     a = wy * sr + wz * cr
-    return np.array([a / math.cos(pitch), wy * cr - wz * sr, wx + a * math.tan(pitch)])
+    return a / math.cos(pitch), wy * cr - wz * sr, wx + a * math.tan(pitch)
 
 
 def zyx_accelerations(tau, tau_dot, omega_dot_body) -> np.ndarray:
@@ -93,6 +101,10 @@ class FilteredDifferentiator:
     ``y_k = y_{k-1} + alpha ((x_k - x_{k-1}) / dt - y_{k-1})`` with
     ``alpha = dt / (dt + 1 / (2 pi f_c))``; the lag at low frequency is ``1 / (2 pi f_c)``.
 
+    The state is kept as Python floats: for the few values of a signal vector (3 in the
+    simulator, every tick) pure-Python arithmetic is several times faster than numpy's
+    per-call overhead, with the same IEEE operations, so the same bits.
+
     Args:
         dt: sample time [s].
         cutoff_hz: cut-off frequency f_c [Hz].
@@ -102,33 +114,42 @@ class FilteredDifferentiator:
     def __init__(self, dt: float, cutoff_hz: float, size: int = 3):
         self.dt = float(dt)
         self.alpha = self.dt / (self.dt + 1.0 / (2.0 * math.pi * cutoff_hz))
-        self._previous = np.zeros(size)
-        self._output = np.zeros(size)
+        self._previous = [0.0] * size
+        self._output = [0.0] * size
 
     def reset(self, value) -> None:
-        """Restart at rest at ``value`` (the derivative is 0)."""
-        self._previous = np.array(value, dtype=float)
-        self._output = np.zeros_like(self._previous)
+        """Restart at rest at ``value`` (a vector; the derivative is 0)."""
+        self._previous = np.asarray(value, dtype=float).reshape(-1).tolist()
+        self._output = [0.0] * len(self._previous)
 
     def update(self, value) -> np.ndarray:
-        """Feed the next sample; return the filtered derivative (a view, copy to keep)."""
-        value = np.asarray(value, dtype=float)
-        raw = (value - self._previous) / self.dt
-        self._output += self.alpha * (raw - self._output)
-        self._previous = value.copy()
+        """Feed the next sample (a vector of the reset's length, or a scalar for all of it);
+        return the filtered derivative (a new array)."""
+        value = np.broadcast_to(np.asarray(value, dtype=float), (len(self._previous),))
+        return np.array(self.update_floats(value.tolist()))
+
+    def update_floats(self, value) -> list[float]:
+        """:meth:`update` for a sequence of Python floats of the reset's length; returns the
+        derivative as a list (the filter's state: read it, do not modify it)."""
+        dt, alpha = self.dt, self.alpha
+        samples = zip(value, self._previous, self._output, strict=True)
+        self._output = [y + alpha * ((x - p) / dt - y) for x, p, y in samples]
+        self._previous = tuple(value)  # immutable, so safe to keep (no copy when value is a tuple)
         return self._output
 
     @property
     def value(self) -> np.ndarray:
-        """The last filtered derivative."""
-        return self._output
+        """The last filtered derivative (a new array)."""
+        return np.array(self._output)
 
 
 __all__ = [
     "FilteredDifferentiator",
     "body_rates",
     "quat_to_zyx",
+    "quat_to_zyx_floats",
     "zyx_accelerations",
     "zyx_rate_matrix",
     "zyx_rates",
+    "zyx_rates_floats",
 ]

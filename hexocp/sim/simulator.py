@@ -32,14 +32,21 @@ ground, or MuJoCo's divergence warning. The run goes on after a fall; the caller
 
 Joint limits: every tick the smallest margin of any measured joint to its nearer limit (a fraction
 of its range) is tracked in ``min_joint_margin``; ``joint_limit_violations`` counts the ticks with a
-joint more than 0.1 % of its range past a limit, ``target_limit_violations`` the ticks with a
-target outside the limits, ``rate_limited_ticks`` those whose target moved faster than the URDF
-velocity limits allow (clipped when ``SimConfig.rate_limit``).
+joint more than 0.1 % of its range past a limit (both evaluated for batches of ticks, and brought up
+to date when read), ``target_limit_violations`` the ticks with a target outside the limits,
+``rate_limited_ticks`` those whose target moved faster than the URDF velocity limits allow
+(clipped when ``SimConfig.rate_limit``).
 
 Timing: each physics substep runs ``mj_step2`` then ``mj_step1``, so that the attitude, rates and
 joint positions are those at the end of the tick; the contact forces come from the constraint
 solve of the last substep (0.5 ms old). With ``noise=True``, Gaussian noise of
 ``SimConfig.noise`` (seeded, reproducible) is added to the attitude, gyro, joints and foot forces.
+
+Speed: MuJoCo takes about half of a tick; the rest is kept small by reading MjData through views
+made once, by scratch buffers allocated once, by doing the 3-vector math (attitude, rates, the
+``atau`` filter) on Python floats, which is faster than numpy on so few values and bit-identical,
+and by drawing the noise and evaluating the joint margins for blocks of ticks (numpy's cost is per
+call, not per value). The results are those of the tick-by-tick computation, bit for bit.
 """
 
 from __future__ import annotations
@@ -56,7 +63,7 @@ from ..robot import N_LEGS, Robot
 from ..rotations import rotation_matrix
 from ._mujoco import require_mujoco
 from .config import SimConfig
-from .imu import FilteredDifferentiator, quat_to_zyx, zyx_rates
+from .imu import FilteredDifferentiator, quat_to_zyx_floats, zyx_rates_floats
 from .initial import StandingPose, standing_pose
 from .metrics import summarize
 from .model import HexapodModel, build_model
@@ -70,10 +77,20 @@ LIMIT_TOLERANCE = 1e-3
 TARGET_TOLERANCE = 1e-9
 #: The ground clearance and body contact are checked every this many ticks.
 _FALL_CHECK_EVERY = 10
+#: The joint-limit margins are evaluated for this many ticks at once (numpy's cost is per call,
+#: not per value); the statistics are brought up to date whenever they are read.
+_LIMIT_BLOCK = 64
+#: The sensor noise is drawn for this many ticks at once: one generator call per block instead of
+#: one per tick. The generator fills an array in order, so these are the values of one draw per tick.
+_NOISE_BLOCK = 64
 
 _TAU, _VTAU, _ATAU = SENSORS.slice("tau"), SENSORS.slice("vtau"), SENSORS.slice("atau")
 _J, _FORCE = SENSORS.slice("J"), SENSORS.slice("foot_force")
 _N_SENSORS = SENSORS.size
+#: tau, vtau and atau, contiguous at the start of SENSORS: sensors() writes the 9 floats at once.
+_HEAD = slice(_TAU.start, _ATAU.stop)
+if (_TAU.start, _VTAU.start, _ATAU.start) != (0, _TAU.stop, _VTAU.stop):  # pragma: no cover - layout guard
+    raise ImportError("hexocp.layout.SENSORS must start with tau, vtau, atau")
 
 
 @dataclass(frozen=True)
@@ -155,11 +172,16 @@ class Simulation:
             self.robot, self.terrain, self.hexapod.foot_radius, attitude=initial_attitude
         )
         self._dt = self.config.control_dt
+        self._substeps = self.config.substeps  # the config is frozen: its per-tick settings are cached
+        self._rate_limit = self.config.rate_limit
+        self._tilt_limit = math.radians(self.config.fall_tilt_deg)
         self._max_step = self.hexapod.Jdot_max * self._dt
-        self._range = self.hexapod.J_max - self.hexapod.J_min
+        self._neg_max_step = -self._max_step
+        self._J_min, self._J_max = self.hexapod.J_min, self.hexapod.J_max
+        self._range = self._J_max - self._J_min
         self._inv_range = 1.0 / self._range
-        self._target_lo = self.hexapod.J_min - TARGET_TOLERANCE * self._range
-        self._target_hi = self.hexapod.J_max + TARGET_TOLERANCE * self._range
+        self._target_lo = self._J_min - TARGET_TOLERANCE * self._range
+        self._target_hi = self._J_max + TARGET_TOLERANCE * self._range
         self._atau = FilteredDifferentiator(self._dt, self.config.atau_cutoff_hz)
         nz = self.config.noise
         scale = np.zeros(_N_SENSORS + 3)  # the sensor vector's noise, then the gyro's (3 more)
@@ -168,14 +190,29 @@ class Simulation:
         scale[_FORCE] = nz.foot_force
         scale[_N_SENSORS:] = nz.gyro
         self._noise_scale = scale
-        # views into MjData's fixed buffers, for the per-tick reads
+        self._noise_block = np.empty((_NOISE_BLOCK, _N_SENSORS + 3))  # the next ticks' noise, scaled
+        self._noise = np.zeros(_N_SENSORS + 3)  # this tick's noise draws, same layout as the scale
+        self._noise_tau, self._noise_gyro = self._noise[_TAU], self._noise[_N_SENSORS:]
+        self._noise_J, self._noise_force = self._noise[_J], self._noise[_FORCE]
+        # the sensor vector, filled by sensors() through views and handed out as a copy
+        self._y = np.empty(_N_SENSORS)
+        self._y_head, self._y_J, self._y_force = self._y[_HEAD], self._y[_J], self._y[_FORCE]
+        self._y_force_rows = self._y_force.reshape(N_LEGS, 3)
+        # scratch buffers of the per-tick target and limit checks
+        n = 3 * N_LEGS
+        self._delta, self._abs_delta = np.empty(n), np.empty(n)
+        self._J_pending = np.empty((_LIMIT_BLOCK, n))  # the joints of the ticks not yet in the limit statistics
+        # views into MjData's fixed buffers, for the per-tick reads and writes
         sl, d = self.hexapod.sensor_slices, self.data
         self._quat_view = d.sensordata[sl["imu_quat"]]
         self._gyro_view = d.sensordata[sl["imu_gyro"]]
         self._force_view = d.sensordata[sl["foot_force"]].reshape(N_LEGS, 3)
         self._R_view = d.xmat[self.hexapod.body_id].reshape(3, 3)
+        self._qpos, self._ctrl = d.qpos, d.ctrl
         self._qpos_index = self.hexapod.qpos_index
         self._K = self.hexapod.K
+        self._mj_step1, self._mj_step2 = self._mujoco.mj_step1, self._mujoco.mj_step2
+        self._body_geoms = frozenset(self.hexapod.body_geom_ids.tolist())
         self._bad_qacc = int(self._mujoco.mjtWarning.mjWARN_BADQACC)
         self.reset()
 
@@ -216,21 +253,24 @@ class Simulation:
         d.time = 0.0
 
         self._rng = np.random.default_rng([self.seed, 3])
+        self._noise_row = _NOISE_BLOCK  # the block is used up: the next tick draws a new one
         self._J_cmd = J0.copy()
         self._ticks = 0
         self._wall = 0.0
         self._min_margin = math.inf
-        self.joint_limit_violations = 0
+        self._joint_limit_violations = 0
+        self._pending = 0
         self.target_limit_violations = 0
         self.rate_limited_ticks = 0
         self.fell = False
         self.fall_time: float | None = None
         self.fall_reason: str | None = None
         self._log_t: list[float] = []
-        self._log_tau: list[np.ndarray] = []
-        self._noise = np.zeros(_N_SENSORS + 3)
+        self._log_tau: list[tuple[float, float, float]] = []
+        self._noise.fill(0.0)
         self._measure()
         self._atau.reset(self._vtau)
+        self._atau_value = [0.0] * 3  # the filter's output as floats (update_floats' list)
         self._track_limits()
         if self.record:
             self._log()
@@ -246,35 +286,31 @@ class Simulation:
             InvalidInputError: wrong shape, or a NaN / infinite target (the message names it).
         """
         start = _time.perf_counter()
-        J = np.asarray(J_target, dtype=float).reshape(-1)
-        if J.size != 3 * N_LEGS:
-            raise InvalidInputError(
-                f"J_target needs {3 * N_LEGS} values (6 legs x [Jx, Jz, Jtheta]), got shape {np.shape(J_target)}"
-            )
-        if not np.all(np.isfinite(J)):
-            bad = int(np.flatnonzero(~np.isfinite(J))[0])
-            raise InvalidInputError(
-                f"J_target[{bad}] = {J[bad]} (leg {bad // 3 + 1}, {('Jx', 'Jz', 'Jtheta')[bad % 3]}) is not finite"
-            )
-        if (J < self._target_lo).any() or (J > self._target_hi).any():
+        J = self._checked_target(J_target)
+        J_cmd = self._J_cmd
+        # count_nonzero of a comparison: half the cost of .any() on 18 values
+        if np.count_nonzero(J < self._target_lo) or np.count_nonzero(J > self._target_hi):
             self.target_limit_violations += 1
-        if self.config.rate_limit:
-            delta = J - self._J_cmd
-            if (np.abs(delta) > self._max_step).any():
+        if self._rate_limit:
+            delta = np.subtract(J, J_cmd, out=self._delta)
+            if np.count_nonzero(np.abs(delta, out=self._abs_delta) > self._max_step):
                 self.rate_limited_ticks += 1
-                np.clip(delta, -self._max_step, self._max_step, out=delta)
-            self._J_cmd += delta
+                # np.clip(delta, -max_step, max_step) as its two ufuncs (clip's wrapper costs more
+                # than both; the same values, delta being finite)
+                np.maximum(delta, self._neg_max_step, out=delta)
+                np.minimum(delta, self._max_step, out=delta)
+            J_cmd += delta
         else:
-            self._J_cmd[:] = J
+            J_cmd[:] = J
 
-        mj, m, d = self._mujoco, self.model, self.data
-        np.multiply(self._K, self._J_cmd, out=d.ctrl)
-        for _ in range(self.config.substeps):
-            mj.mj_step2(m, d)
-            mj.mj_step1(m, d)
+        m, d, step1, step2 = self.model, self.data, self._mj_step1, self._mj_step2
+        np.multiply(self._K, J_cmd, out=self._ctrl)
+        for _ in range(self._substeps):
+            step2(m, d)
+            step1(m, d)
         self._ticks += 1
         self._measure()
-        self._atau.update(self._vtau)
+        self._atau_value = self._atau.update_floats(self._vtau)
         self._track_limits()
         if not self.fell:
             self._detect_fall()
@@ -282,30 +318,74 @@ class Simulation:
             self._log()
         self._wall += _time.perf_counter() - start
 
+    @staticmethod
+    def _checked_target(J_target) -> np.ndarray:
+        """``J_target`` flat (18,), float; InvalidInputError for a wrong size or a value not finite."""
+        J = np.asarray(J_target, dtype=float).reshape(-1)
+        if J.size != 3 * N_LEGS:
+            raise InvalidInputError(
+                f"J_target needs {3 * N_LEGS} values (6 legs x [Jx, Jz, Jtheta]), got shape {np.shape(J_target)}"
+            )
+        # The sum of squares is finite when every value is (a NaN or an infinity makes it NaN or
+        # inf) and costs a fifth of np.all(np.isfinite(J)); when it overflows (|J| > 1e154) the
+        # exact test decides.
+        if not math.isfinite(J.dot(J)) and not np.all(np.isfinite(J)):
+            bad = int(np.flatnonzero(~np.isfinite(J))[0])
+            raise InvalidInputError(
+                f"J_target[{bad}] = {J[bad]} (leg {bad // 3 + 1}, {('Jx', 'Jz', 'Jtheta')[bad % 3]}) is not finite"
+            )
+        return J
+
     def _measure(self) -> None:
-        """True attitude, rates and joints at the end of the tick, and this tick's noise draws."""
-        self._tau_true = quat_to_zyx(self._quat_view)
+        """True attitude, rates and joints at the end of the tick, and this tick's noise draws.
+
+        The attitude and the rates are tuples of floats (``_tau_true``, ``_tau``, ``_vtau``).
+        """
+        self._tau_true = quat_to_zyx_floats(*self._quat_view.tolist())
+        wx, wy, wz = self._gyro_view.tolist()
         if self.noise:
-            self._noise = self._noise_scale * self._rng.standard_normal(_N_SENSORS + 3)
-            gyro = self._gyro_view + self._noise[_N_SENSORS:]
-            self._tau = self._tau_true + self._noise[_TAU]
+            self._next_noise()
+            n_yaw, n_pitch, n_roll = self._noise_tau.tolist()
+            n_wx, n_wy, n_wz = self._noise_gyro.tolist()
+            wx, wy, wz = wx + n_wx, wy + n_wy, wz + n_wz
+            yaw, pitch, roll = self._tau_true
+            self._tau = (yaw + n_yaw, pitch + n_pitch, roll + n_roll)
         else:
-            gyro = self._gyro_view
             self._tau = self._tau_true
-        self._vtau = zyx_rates(self._tau, gyro)
-        self._J_true = self.data.qpos[self._qpos_index] / self._K
+        self._vtau = zyx_rates_floats(self._tau[1], self._tau[2], wx, wy, wz)
+        # J = q / K, written into the next row of the joints that _track_limits queues
+        self._J_true = np.divide(self._qpos[self._qpos_index], self._K, out=self._J_pending[self._pending])
+
+    def _next_noise(self) -> None:
+        """This tick's noise, ``noise_scale * standard_normal(48)``, into ``_noise`` (from the block)."""
+        if self._noise_row == _NOISE_BLOCK:
+            self._rng.standard_normal(out=self._noise_block)
+            self._noise_block *= self._noise_scale  # row by row
+            self._noise_row = 0
+        self._noise[:] = self._noise_block[self._noise_row]
+        self._noise_row += 1
 
     def _track_limits(self) -> None:
-        hx = self.hexapod
-        margin = float((np.minimum(self._J_true - hx.J_min, hx.J_max - self._J_true) * self._inv_range).min())
-        if margin < self._min_margin:
-            self._min_margin = margin
-        if margin < -LIMIT_TOLERANCE:
-            self.joint_limit_violations += 1
+        """Queue this tick's joints (the row _measure wrote) for the limit statistics."""
+        self._pending += 1
+        if self._pending == _LIMIT_BLOCK:
+            self._flush_limits()
+
+    def _flush_limits(self) -> None:
+        """Bring ``min_joint_margin`` and ``joint_limit_violations`` up to date with the queued ticks."""
+        J = self._J_pending[: self._pending]
+        # per tick, the smallest margin of a joint to its nearer limit, as a fraction of its range
+        margins = (np.minimum(J - self._J_min, self._J_max - J) * self._inv_range).min(axis=1)
+        for margin in margins.tolist():  # tick by tick, in order
+            if margin < self._min_margin:
+                self._min_margin = margin
+            if margin < -LIMIT_TOLERANCE:
+                self._joint_limit_violations += 1
+        self._pending = 0
 
     def _detect_fall(self) -> None:
         _, pitch, roll = self._tau_true
-        limit = math.radians(self.config.fall_tilt_deg)
+        limit = self._tilt_limit
         reason = None
         if abs(pitch) > limit or abs(roll) > limit:
             reason = (
@@ -318,8 +398,7 @@ class Simulation:
                 reason = f"body {clearance:.3f} m above the ground < {self.config.fall_clearance} m"
             else:
                 d = self.data
-                geoms = d.contact.geom[: d.ncon]
-                if any((geoms == g).any() for g in self.hexapod.body_geom_ids):
+                if not self._body_geoms.isdisjoint(d.contact.geom[: d.ncon].ravel().tolist()):
                     reason = "the body touches the ground"
                 elif d.warning[self._bad_qacc].number > 0:
                     reason = "the physics diverged (MuJoCo reset the state after a bad acceleration)"
@@ -331,22 +410,21 @@ class Simulation:
         return float(z - self.terrain.height_at(x, y))
 
     def _log(self) -> None:
-        self._log_t.append(self.time)
+        self._log_t.append(self._ticks * self._dt)  # self.time
         self._log_tau.append(self._tau_true)
 
     # ------------------------------------------------------------------------------------------
     def sensors(self) -> np.ndarray:
         """The controller's sensor vector (45,), in ``hexocp.layout.SENSORS`` order (module docstring)."""
         start = _time.perf_counter()
-        out = np.empty(_N_SENSORS)
-        out[_TAU] = self._tau
-        out[_VTAU] = self._vtau
-        out[_ATAU] = self._atau.value
-        out[_J] = self._J_true
-        out[_FORCE] = (self._force_view @ self._R_view).reshape(-1)  # rows: R^T f, the world force in C
+        self._y_head[:] = (*self._tau, *self._vtau, *self._atau_value)
+        np.matmul(self._force_view, self._R_view, out=self._y_force_rows)  # rows: R^T f, the world force in C
         if self.noise:
-            out[_J] += self._noise[_J]
-            out[_FORCE] += self._noise[_FORCE]
+            np.add(self._J_true, self._noise_J, out=self._y_J)
+            self._y_force += self._noise_force
+        else:
+            self._y_J[:] = self._J_true
+        out = self._y.copy()
         self._wall += _time.perf_counter() - start
         return out
 
@@ -363,7 +441,7 @@ class Simulation:
             time=self.time,
             base_position=d.qpos[0:3].copy(),
             base_quaternion=d.qpos[3:7].copy(),
-            attitude=self._tau_true.copy(),
+            attitude=np.array(self._tau_true),
             base_velocity=d.qvel[0:3].copy(),
             angular_velocity=d.qvel[3:6].copy(),
             foot_positions=d.xpos[hx.foot_body_ids].copy(),
@@ -382,7 +460,14 @@ class Simulation:
 
         Negative when a joint went beyond a limit (into MuJoCo's soft limit constraint).
         """
+        self._flush_limits()
         return self._min_margin
+
+    @property
+    def joint_limit_violations(self) -> int:
+        """Ticks since reset with a joint more than ``LIMIT_TOLERANCE`` of its range beyond a limit."""
+        self._flush_limits()
+        return self._joint_limit_violations
 
     @property
     def wall_time(self) -> float:
