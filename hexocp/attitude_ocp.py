@@ -454,8 +454,16 @@ def _ks_derivative_functions(robot, spec: AttitudeOCPSpec, prob):
     jac_fg = ca.Function("nlp_jac_fg", [x, p], ca.cse([f, ca.gradient(f, x), ca.vertcat(*rows), ca.vertcat(*grads)]),
                          ["x", "p"], ["f", "grad_f_x", "g", "jac_g_x"])
     H = ca.triu(H) + ca.triu(H, False).T  # symmetric from the upper triangle
-    hess = ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [ca.cse(ca.densify(H))], ["x", "p", "lam_f", "lam_g"],
-                       ["hess_gamma_x_x"])
+    names, out = ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"]
+    full = ca.Function("nlp_hess_l_active", [x, p, lam_f, lam_g], [ca.cse(ca.densify(H))], names, out)
+    # no KS row active (every multiplier 0, as at most cycle starts of the closed loop): the Hessian
+    # is the objective's, and a Switch skips the joint-map Jacobian that the full form recomputes
+    H0 = lam_f * ca.hessian(f, x)[0]
+    inactive = ca.Function("nlp_hess_l_inactive", [x, p, lam_f, lam_g], [ca.densify(H0)], names, out)
+    switch = ca.Function.if_else("nlp_hess_l_switch", inactive, full)
+    mx = [ca.MX.sym(n, full.sparsity_in(i)) for i, n in enumerate(names)]
+    none_active = ca.mmax(ca.fmax(mx[3], 0)) == 0
+    hess = ca.Function("nlp_hess_l", mx, [switch(none_active, *mx)], names, out)
     return jac_fg, hess
 
 
@@ -955,6 +963,33 @@ class PaperPlan:
         return int(self.status) == 0
 
 
+#: Support masks of :func:`random_state`: both tripods, a 4-, a 5- and the 6-leg support.
+RANDOM_SUPPORTS = ([1, 0, 1, 0, 1, 0], [0, 1, 0, 1, 0, 1], [1, 0, 1, 1, 0, 1], [1, 1, 1, 1, 1, 0], [1] * 6)
+
+
+def random_state(robot, rng: np.random.Generator, hard: bool = False) -> OCPState:
+    """A random cycle start, the workload of the C tests and of ``benchmarks/bench_attitude_ocp.py``.
+
+    Joints in the middle 40 % of their ranges around ``J_nominal``, attitude within 3 deg, rates
+    within 0.05 rad/s, accelerations within 0.2 rad/s^2, walking at up to 0.15 m/s, a random
+    support of :data:`RANDOM_SUPPORTS`. Targets within 17 deg per axis and T_r in [0.3, 1.5] s;
+    ``hard``: targets up to 26 deg in pitch and roll and, half the time, a short T_r (0.05-0.3 s),
+    where the paper's clamp often leaves the joint limits.
+    """
+    half = 0.5 * (robot.J_max - robot.J_min)
+    J = robot.J_nominal + 0.4 * half * rng.uniform(-1, 1, (6, 3))
+    tau = np.r_[0.0, rng.uniform(-0.05, 0.05, 2)]
+    if hard:
+        tau_dir = tau + np.r_[rng.uniform(-0.2, 0.2), rng.uniform(-0.45, 0.45, 2)]
+        T_r = rng.uniform(0.05, 0.3) if rng.uniform() < 0.5 else rng.uniform(0.3, 2.0)
+    else:
+        tau_dir = tau + rng.uniform(-0.3, 0.3, 3)
+        T_r = rng.uniform(0.3, 1.5)
+    support = RANDOM_SUPPORTS[int(rng.integers(len(RANDOM_SUPPORTS)))]
+    v = [rng.uniform(0.0, 0.15), rng.uniform(-0.03, 0.03), 0.0]
+    return OCPState(tau, rng.uniform(-0.05, 0.05, 3), rng.uniform(-0.2, 0.2, 3), tau_dir, J, support, v, T_r)
+
+
 def paper_plan(robot, state: OCPState) -> PaperPlan:
     """The paper's Stage 1 end attitude for ``state``: domain, then the Eq. (18) clamp.
 
@@ -1068,6 +1103,7 @@ __all__ = [
     "OCPState",
     "OCPStatus",
     "PaperPlan",
+    "RANDOM_SUPPORTS",
     "chain_function",
     "constraint_expr",
     "cost_expr",
@@ -1081,6 +1117,7 @@ __all__ = [
     "online_solver_function",
     "paper_plan",
     "prepare_expr",
+    "random_state",
     "prepare_function",
     "solve_offline",
     "solve_online",

@@ -159,6 +159,8 @@ class FunctionSpec:
             e.g. ``hexocp.controller.ERROR_BITS``); None: any non-zero status is bad.
         requires: ``"module:attribute"`` that must exist for the entry to be generated.
         doc: one line for the manifest and README.
+        tolerant: names of inputs whose non-finite entries are replaced by a documented default
+            instead of being flagged (e.g. the OCP's warm start); outputs must stay finite.
     """
 
     name: str
@@ -173,6 +175,7 @@ class FunctionSpec:
     error_bits: int | None = None
     requires: str | None = None
     doc: str = ""
+    tolerant: tuple[str, ...] = ()
 
     def __post_init__(self):
         if not re.fullmatch(r"hexocp_[a-z0-9_]+", self.name):
@@ -184,6 +187,8 @@ class FunctionSpec:
             raise CodegenError(f"{self.name}: duplicate port names in {names}")
         if self.status is not None and self.status not in [p.name for p in self.outputs]:
             raise CodegenError(f"{self.name}: status {self.status!r} is not an output ({names})")
+        if not set(self.tolerant) <= {p.name for p in self.inputs}:
+            raise CodegenError(f"{self.name}: tolerant inputs {self.tolerant} are not all inputs ({names})")
 
     def available(self) -> bool:
         """True unless ``requires`` names a module or attribute that does not exist yet."""
@@ -651,7 +656,7 @@ def _nominal_step(scheme, preset, robot):
     }
 
 
-def step_spec(scheme: str = "WT", preset: str = "table2") -> FunctionSpec:
+def step_spec(scheme: str = "WT", preset: str = "table2", attitude_mode: str = "paper") -> FunctionSpec:
     """A registry entry ``hexocp_<scheme>_step`` for :func:`hexocp.controller.step_function`.
 
     Not registered here: add ``step_spec("WT")`` (and ``step_spec("WO")``) to :data:`REGISTRY`.
@@ -663,9 +668,10 @@ def step_spec(scheme: str = "WT", preset: str = "table2") -> FunctionSpec:
     from .controller import ERROR_BITS, MEMORY
     from .layout import PARAMETERS, SENSORS
 
+    stage1 = "" if attitude_mode == "paper" else f"_{attitude_mode}"
     return FunctionSpec(
-        f"hexocp_{scheme.lower()}_step",
-        functools.partial(_build_step, scheme),
+        f"hexocp_{scheme.lower()}{stage1}_step",
+        functools.partial(_build_step, scheme, attitude_mode),
         (Port("memory", MEMORY.size, "SI (see fields)", "controller memory of the last tick", layout=MEMORY),
          Port("sensors", SENSORS.size, "SI (see fields)", "IMU, joints, foot forces", layout=SENSORS),
          Port("parameters", PARAMETERS.size, "SI (see fields)", "walking parameters", layout=PARAMETERS)),
@@ -675,18 +681,99 @@ def step_spec(scheme: str = "WT", preset: str = "table2") -> FunctionSpec:
         functools.partial(_sample_step, scheme, preset),
         functools.partial(_nominal_step, scheme, preset),
         status="status", error_bits=int(ERROR_BITS), requires="hexocp.controller:step_function",
-        doc=f"one {scheme} control tick (memory, sensors, parameters) -> (memory', J, status)",
+        doc=f"one {scheme}{' (Stage 1: ' + attitude_mode + ')' if stage1 else ''} control tick "
+        "(memory, sensors, parameters) -> (memory', J, status)",
     )
 
 
-def _build_step(scheme, robot) -> ca.Function:
+def _build_step(scheme, attitude_mode, robot) -> ca.Function:
     from .controller import step_function
 
-    return step_function(robot, scheme)
+    return step_function(robot, scheme, attitude_mode)
 
 
-#: the controller ticks of WO and WT (hexocp.controller), generated as hexocp_wo_step / hexocp_wt_step
-REGISTRY = REGISTRY + (step_spec("WO"), step_spec("WT"))
+# -- the online attitude OCP (hexocp.attitude_ocp) with the controller's spec ---------------------
+
+def _ocp_spec():
+    from .controller import ATTITUDE_OCP_SPEC
+
+    return ATTITUDE_OCP_SPEC
+
+
+def _build_attitude_ocp(robot) -> ca.Function:
+    from .attitude_ocp import online_solver_function
+
+    return online_solver_function(robot, _ocp_spec())
+
+
+def _ocp_inputs(state, warm):
+    return (*state.args(), np.asarray(warm, dtype=float))
+
+
+def _sample_attitude_ocp(robot, rng):
+    from .attitude_ocp import random_state
+
+    st = random_state(robot, rng, hard=bool(rng.uniform() < 0.5))
+    return _ocp_inputs(st, st.tau_ini if rng.uniform() < 0.5 else st.tau_dir)
+
+
+def _nominal_attitude_ocp(robot):
+    from .attitude_ocp import random_state
+
+    easy = random_state(robot, np.random.default_rng(3), hard=False)
+    hard = random_state(robot, np.random.default_rng(4), hard=True)
+    return {DEFAULT_SET: _ocp_inputs(easy, easy.tau_ini), "clamp_infeasible": _ocp_inputs(hard, hard.tau_ini)}
+
+
+def _python_attitude_ocp(robot):
+    """IPOPT from Python (hexocp.attitude_ocp.solve_offline) on the same inputs."""
+    from .attitude_ocp import OCPState, solve_offline
+
+    spec = _ocp_spec()
+
+    def solve(tau_ini, vtau_ini, atau_ini, tau_dir, J, support, v_world, T_r, warm):
+        st = OCPState(tau_ini, vtau_ini, atau_ini, tau_dir, np.reshape(J, (6, 3)), support, v_world, float(T_r))
+        return solve_offline(robot, st, spec)
+
+    return solve
+
+
+def _hostile_attitude_ocp(robot, rng):
+    base = list(_nominal_attitude_ocp(robot)[DEFAULT_SET])
+    for label, mask in (("two support legs", np.array([1.0, 0, 0, 1.0, 0, 0])), ("mask 0.5", np.full(6, 0.5))):
+        yield HostileCase(label, (*base[:5], mask, *base[6:]))
+    for T_r in (0.0, -1.0, 100.0):
+        yield HostileCase(f"T_r = {T_r}", (*base[:7], T_r, base[8]))
+    J = np.asarray(base[4], dtype=float).copy()
+    J[1] = robot.J_max[0, 1] + 0.05  # leg 1 (support) Jz beyond its limit
+    yield HostileCase("support joint beyond its limit", (*base[:4], J, *base[5:]))
+
+
+def attitude_ocp_spec() -> FunctionSpec:
+    """The registry entry ``hexocp_attitude_ocp``: the online solver of the controller's OCP."""
+    from .attitude_ocp import INPUT_NAMES, OCPStatus
+
+    sizes = {"J": 18, "support": 6, "T_r": 1, "warm": _ocp_spec().n_x}
+    units = {"tau_ini": _ANGLES, "vtau_ini": "rad/s", "atau_ini": "rad/s^2", "tau_dir": _ANGLES, "J": "m, m, rad",
+             "support": "-", "v_world": "m/s", "T_r": "s", "warm": _ANGLES}
+    return FunctionSpec(
+        "hexocp_attitude_ocp",
+        _build_attitude_ocp,
+        tuple(Port(n, sizes.get(n, 3), units[n]) for n in INPUT_NAMES),
+        (Port("tau_end", 3, _ANGLES, "end attitude of Eq. (8) (tau_ini unless status 0)"),
+         Port("T_r_out", 1, "s", "T_r clipped into Eq. (19)"),
+         Port("status", 1, "-", f"hexocp.attitude_ocp.OCPStatus, 0 ok ({len(OCPStatus)} values)"),
+         Port("iterations", 1, "-", "SQP iterations")),
+        _sample_attitude_ocp, _nominal_attitude_ocp, _python_attitude_ocp, hostile=_hostile_attitude_ocp,
+        status="status", requires="hexocp.attitude_ocp:online_solver_function",
+        doc="Stage 1 as an OCP: sqpmethod + qrqp on the controller's spec (hexocp.controller.ATTITUDE_OCP_SPEC)",
+        tolerant=("warm",),  # a non-finite warm start is replaced by tau_ini (hexocp.attitude_ocp)
+    )
+
+
+#: the controller ticks of WO and WT (hexocp.controller), generated as hexocp_wo_step / hexocp_wt_step,
+#: WT with Stage 1 "ocp" as hexocp_wt_ocp_step, and the OCP alone as hexocp_attitude_ocp
+REGISTRY = REGISTRY + (step_spec("WO"), step_spec("WT"), attitude_ocp_spec(), step_spec("WT", attitude_mode="ocp"))
 
 
 def available_specs(registry: Iterable[FunctionSpec] | None = None) -> tuple[FunctionSpec, ...]:
@@ -1066,7 +1153,13 @@ class CFunction:
     ``f(*inputs)`` copies the inputs (array-likes of the port sizes; an ``(r, c)`` port as an
     ``(r, c)`` array) into preallocated buffers, calls the C, and returns new arrays shaped like
     the output ports: one array, or a tuple when there are several outputs.
+
+    A flat float64 array of the port's size (what a 1 kHz loop passes) is copied straight into
+    its buffer; anything else goes through the general conversion. Both give the same values.
     """
+
+    #: The fast path's dtype (numpy's dtype objects of the builtin types are singletons: ``is`` works).
+    _FLOAT64 = np.dtype(np.float64)
 
     def __init__(self, cdll: ctypes.CDLL, entry: Mapping):
         self.name = entry["name"]
@@ -1112,33 +1205,49 @@ class CFunction:
         self._iw = (ctypes.c_int * max(self.work["sz_iw"], 1))()
         self._w = (ctypes.c_double * max(self.work["sz_w"], 1))()
         fn = _sym(cdll, self.name, _CINT, [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, _CINT])
-        self._args = (ctypes.addressof(self._arg), ctypes.addressof(self._res), ctypes.addressof(self._iw),
-                      ctypes.addressof(self._w), self._mem)
+        # ctypes objects rather than ints: ctypes passes them as they are, without converting each call
+        self._args = (*(ctypes.c_void_p(ctypes.addressof(b)) for b in (self._arg, self._res, self._iw, self._w)),
+                      _CINT(self._mem))
         self._fn = fn
         self._fortran = [len(p.shape) == 2 for p in self.inputs]
         self._shape_out = [p.shape if len(p.shape) == 2 else None for p in self.outputs]
+        self._flat_shape = [(p.size,) for p in self.inputs]  # the fast path's input shape
+        self._flat_out = not any(self._shape_out)
 
     def __call__(self, *inputs):
         if len(inputs) != len(self._in):
             raise InvalidInputError(f"{self.name} takes {len(self._in)} inputs "
                                     f"({[p.name for p in self.inputs]}), got {len(inputs)}")
-        for buf, x, fortran, port in zip(self._in, inputs, self._fortran, self.inputs, strict=True):
-            try:
-                if fortran:
-                    x = np.asarray(x, dtype=float)
-                    if x.ndim == 2 and x.shape != port.shape:
-                        raise ValueError
-                    buf[:] = x.reshape(-1, order="F")
-                else:
-                    buf[:] = np.ravel(x)
-            except ValueError:
-                raise InvalidInputError(f"{self.name}: input {port.name!r} needs shape {port.shape} [{port.unit}], "
-                                        f"got {np.shape(x)=}") from None
+        f8 = self._FLOAT64
+        for i, (buf, x, flat) in enumerate(zip(self._in, inputs, self._flat_shape, strict=True)):
+            # fast path: a flat float64 array is its own ravel and its own column-major reshape
+            if x.__class__ is np.ndarray and x.dtype is f8 and x.shape == flat:
+                buf[:] = x
+            else:
+                self._copy_input(i, x)
         if self._fn(*self._args) != 0:
             raise CodegenError(f"{self.name} returned an error code")
-        out = [b.reshape(s, order="F").copy() if s else b.copy()
-               for b, s in zip(self._out, self._shape_out, strict=True)]
+        if self._flat_out:
+            out = [b.copy() for b in self._out]
+        else:
+            out = [b.reshape(s, order="F").copy() if s else b.copy()
+                   for b, s in zip(self._out, self._shape_out, strict=True)]
         return out[0] if len(out) == 1 else tuple(out)
+
+    def _copy_input(self, i: int, x) -> None:
+        """Convert input ``i`` (any array-like of the port's size; ``(r, c)`` column-major) into its buffer."""
+        buf, port = self._in[i], self.inputs[i]
+        try:
+            if self._fortran[i]:
+                x = np.asarray(x, dtype=float)
+                if x.ndim == 2 and x.shape != port.shape:
+                    raise ValueError
+                buf[:] = x.reshape(-1, order="F")
+            else:
+                buf[:] = np.ravel(x)
+        except ValueError:
+            raise InvalidInputError(f"{self.name}: input {port.name!r} needs shape {port.shape} [{port.unit}], "
+                                    f"got {np.shape(x)=}") from None
 
     def __repr__(self):
         sig = ", ".join(f"{p.name}{list(p.shape)}" for p in self.inputs)

@@ -771,7 +771,8 @@ def force_qp_cmake(sources: list[str]) -> str:
     from .force_codegen import OSQP_FLAGS
 
     osqp_extra = " ".join(f for f in OSQP_FLAGS if f.startswith("-Wno-") and f != "-Wno-unused-parameter")
-    osqp = [s for s in sources if s.endswith(".c") and s not in ("force_qp/force_qp_solve.c", "force_qp/force_qp_data.c")]
+    own = ("force_qp/force_qp_solve.c", "force_qp/force_qp_data.c")
+    osqp = [s for s in sources if s.endswith(".c") and s not in own]
     listed = "\n  ".join(s for s in sources if s.endswith(".c"))
     return f"""
 # The embedded OSQP force-distribution QP of scheme WF (hexocp.force_codegen), in force_qp/.

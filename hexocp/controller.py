@@ -54,6 +54,7 @@ import casadi as ca
 import numpy as np
 
 from . import attitude, domain, gait, kinematics, support, swing, terrain
+from .attitude_ocp import AttitudeOCPSpec
 from .exceptions import InvalidInputError
 from .layout import PARAMETERS, SENSORS, Field, VectorLayout
 
@@ -84,6 +85,15 @@ RATE_FILTER_TIME = 0.1
 TOUCHDOWN_FORCE = 4000.0
 #: Base schemes of this module; the force / virtual-model schemes are built on them.
 BASE_SCHEMES = ("WO", "WT")
+#: Stage 1 of WT: ``"paper"`` (domain, Eq. 18 clamp, safe target) or ``"ocp"`` (hexocp.attitude_ocp).
+ATTITUDE_MODES = ("paper", "ocp")
+#: The attitude OCP that Stage 1 ``"ocp"`` solves at every cycle start (see hexocp.attitude_ocp):
+#: N = 4 samples and the KS Gauss-Newton Hessian (half the work per iteration of N = 8), with the
+#: velocity bound at the samples lowered to 0.80 Jdot_max. Between 4 samples the rate of an optimum
+#: (several samples on the bound) rose up to 16 % above the samples' value: with 0.92 one of 119
+#: random optima reached 1.064 Jdot_max on a 10x denser grid, with 0.85 exactly 1.0, with 0.80 at
+#: most 0.931 (194 optima). The iteration cap bounds the cycle-start tick.
+ATTITUDE_OCP_SPEC = AttitudeOCPSpec(N=4, velocity_factor=0.80, hessian="gauss-newton", max_iter=20)
 
 
 class TickStatus(IntFlag):
@@ -98,6 +108,7 @@ class TickStatus(IntFlag):
     RATE_LIMITED = 64  #: a target joint moved faster than its velocity limit and was rate limited
     SWING_PLAN = 128  #: a swing plan was not ok (non-finite input, bad parameter, steep slope)
     TARGET_SCALED = 256  #: informational: the safe target scaled tau_dir back (ERRATA findings)
+    ATTITUDE_OCP_FALLBACK = 4096  #: informational: Stage 1 ``ocp`` did not converge; the paper's clamp was used
     MEMORY_INVALID = 8192  #: the memory input was not finite: restarted from the sensors (first tick)
 
 
@@ -133,6 +144,8 @@ MEMORY = VectorLayout(
         Field("atau_bias", 3, "rad/s^2", "low-pass filtered residual IMU acceleration - planned acceleration"),
         Field("held", 6, "-", "1 for a swing foot that met the ground early (it stops descending)"),
         Field("held_z", 6, "m", "height in its slope frame S at which a held swing foot stopped"),
+        Field("ocp_status", 1, "-", "Stage 1 'ocp': hexocp.attitude_ocp.OCPStatus of the cycle start (0 otherwise)"),
+        Field("ocp_iterations", 1, "-", "Stage 1 'ocp': SQP iterations of the cycle start (0 otherwise)"),
     ),
 )
 #: The memory fields written by the attitude estimate (contiguous in MEMORY).
@@ -206,11 +219,13 @@ _FALLBACK_PARAMS = PARAMETERS.pack(
 class _Tick:
     """Builder of the symbolic tick for one robot and base scheme."""
 
-    def __init__(self, robot, scheme: str, gait_spec: gait.GaitSpec | None = None):
+    def __init__(self, robot, scheme: str, gait_spec: gait.GaitSpec | None = None, attitude_mode: str = "paper"):
         if scheme not in BASE_SCHEMES:
             raise InvalidInputError(f"scheme {scheme!r} is not one of {BASE_SCHEMES}")
+        _check_attitude_mode(scheme, attitude_mode)
         self.robot = robot
         self.scheme = scheme
+        self.attitude_mode = attitude_mode
         self.gait_spec = gait_spec or gait.GaitSpec()
         self.domain_fn = domain.domain_function(robot)
         self.safe_fn = domain.safe_target_function(robot)
@@ -309,6 +324,91 @@ class _Tick:
         return ca.logic_and(start, self.sensors_ok(s.sens))
 
     # -- the cycle start (Stage 1 and swing planning) -----------------------------------------
+    def ocp_inputs(self, s: _Symbols):
+        """The inputs of :func:`hexocp.attitude_ocp.online_solver_function` at this cycle start.
+
+        The same data as the paper's domain: ``tau_ini`` (yaw 0 in W), the estimated rates and
+        accelerations, the goal (``tau_dir``, yaw relative to W), the last commanded joints, the
+        support mask, the body velocity scaled to the horizon of the next support change, T_r, and
+        as warm start the previous cycle's end attitude carried into this cycle's W (its yaw less
+        the heading change; ``tau_ini`` on the first tick).
+        """
+        st = self._stage1(s)
+        prev = MEMORY.get(s.mem, "tau_target")
+        turn = _wrap(st["yaw0"] - MEMORY.get(s.mem, "yaw0"))
+        warm = ca.if_else(st["first"], st["tau_ini"], ca.vertcat(prev[0] - turn, prev[1], prev[2]))
+        return [st["tau_ini"], st["vtau"], st["atau"], st["goal"], st["J_ref"], st["sup"], st["v_check"],
+                st["T_r"], warm]
+
+    def ocp_patch(self, mem, tau_end, ocp_status, iterations):
+        """Stage 1 ``"ocp"``: the paper's cycle-start memory ``mem`` with the OCP's end attitude.
+
+        With status OK, ``tau_end`` replaces the paper's target: the Eq. (8) coefficients are
+        recomputed from the cycle's estimate, and DOMAIN_EMPTY and TARGET_SCALED (which describe
+        the paper's target) are cleared. Otherwise the paper's memory is kept and
+        ATTITUDE_OCP_FALLBACK raised. The OCP status and iterations are stored either way.
+        """
+        solved = ocp_status == 0
+        tau = MEMORY.get(mem, "tau_estimate")
+        tau_ini = ca.vertcat(0, tau[1], tau[2])
+        v, a, T_r = MEMORY.get(mem, "vtau_estimate"), MEMORY.get(mem, "atau_estimate"), MEMORY.get(mem, "T_r")
+        coeffs = ca.vec(attitude.coeffs_expr(tau_ini, v, a, tau_end, T_r))  # Eq. (8)
+        status = MEMORY.get(mem, "cycle_status")
+        for bit in (TickStatus.DOMAIN_EMPTY, TickStatus.TARGET_SCALED):
+            status = status - int(bit) * ca.fmod(ca.floor(status / int(bit)), 2)
+        out = ca.SX(mem)
+        updates = {
+            "coeffs": ca.if_else(solved, coeffs, MEMORY.get(mem, "coeffs")),
+            "tau_target": ca.if_else(solved, tau_end, MEMORY.get(mem, "tau_target")),
+            "cycle_status": ca.if_else(
+                solved, status, MEMORY.get(mem, "cycle_status") + int(TickStatus.ATTITUDE_OCP_FALLBACK)
+            ),
+            "ocp_status": ocp_status,
+            "ocp_iterations": iterations,
+        }
+        for name, value in updates.items():
+            out[MEMORY.slice(name)] = value
+        return out
+
+    def _stage1(self, s: _Symbols):
+        """The cycle-start quantities shared by the paper's Stage 1 and the OCP (WT)."""
+        robot = self.robot
+        mem, sens = s.mem, s.sens
+        par, _ = _sanitised_params(s.par)
+        dt, T_r = PARAMETERS.get(par, "dt"), PARAMETERS.get(par, "T_r")
+        t_new = MEMORY.get(mem, "t") + dt
+        g = self._gait(t_new, par)
+        sup = g["support"]
+        first = MEMORY.get(mem, "initialized") < 0.5
+        J_meas = SENSORS.get(sens, "J")
+        J_ref = ca.if_else(first, J_meas, MEMORY.get(mem, "J_cmd"))
+        tau = MEMORY.get(mem, "tau_estimate")
+        tau_ini = ca.vertcat(0, tau[1], tau[2])
+        vx, vy, _ = self._twist(par, t_new)
+        feet_meas = _flat(support.anchor_expr(kinematics.fk_expr(robot, _legs(J_meas)), tau_ini, ca.DM.zeros(3)))
+        slope_new, slope_status = terrain.slope_expr(feet_meas, sup, 0.0)
+        last = ca.if_else(first, ca.DM.zeros(3), MEMORY.get(mem, "slope"))
+        slope = terrain.select_last_good(slope_status, slope_new, last)
+        v_world = support.world_velocity_expr(slope, vx, vy)
+        # the support set changes (and a new cycle starts) after t_event: the body moves the
+        # current support feet only that far, so the checks use W_Q = W_V min(T_r, t_event)
+        lam_T = PARAMETERS.get(par, "lam") * PARAMETERS.get(par, "T")
+        t3_gait = PARAMETERS.get(par, "T") - lam_T
+        remaining = [
+            ca.if_else(sup[i] > 0.5, lam_T - g["t_support"][i], t3_gait - g["t_swing"][i]) for i in range(N_LEGS)
+        ]
+        t_event = ca.fmax(ca.mmin(ca.vertcat(*remaining)), dt)
+        tau_dir = PARAMETERS.get(par, "tau_dir")
+        steering = ca.fabs(PARAMETERS.get(par, "S_theta")) > 0
+        yaw_goal = ca.if_else(steering, 0.0, _wrap(tau_dir[0] - tau[0]))
+        return {
+            "first": first, "J_ref": J_ref, "sup": sup, "tau_ini": tau_ini, "yaw0": tau[0], "T_r": T_r,
+            "vtau": MEMORY.get(mem, "vtau_estimate"), "atau": MEMORY.get(mem, "atau_estimate"),
+            "slope": slope, "slope_status": slope_status,
+            "v_check": v_world * ca.fmin(1.0, t_event / T_r),
+            "goal": ca.vertcat(yaw_goal, tau_dir[1], tau_dir[2]),
+        }
+
     def cycle_start(self, s: _Symbols):
         """Memory at the start of a new adjustment cycle (module docstring, step 2)."""
         robot = self.robot
@@ -327,29 +427,12 @@ class _Tick:
         tau_ini = ca.vertcat(0, tau[1], tau[2])
         yaw0 = tau[0]
         anchors = _flat(support.anchor_expr(C_P0, tau_ini, ca.DM.zeros(3)))
-        vx, vy, _ = self._twist(par, t_new)
         status = 0
         if self.scheme == "WT":
-            feet_meas = _flat(support.anchor_expr(kinematics.fk_expr(robot, _legs(J_meas)), tau_ini, ca.DM.zeros(3)))
-            slope_new, slope_status = terrain.slope_expr(feet_meas, sup, 0.0)
-            last = ca.if_else(first, ca.DM.zeros(3), MEMORY.get(mem, "slope"))
-            slope = terrain.select_last_good(slope_status, slope_new, last)
-            status = status + _bit(slope_status != 0, TickStatus.SLOPE_DEGENERATE)
-            v_world = support.world_velocity_expr(slope, vx, vy)
-            # the support set changes (and a new cycle starts) after t_event: the body moves the
-            # current support feet only that far, so the checks use W_Q = W_V min(T_r, t_event)
-            lam_T = PARAMETERS.get(par, "lam") * PARAMETERS.get(par, "T")
-            t3_gait = PARAMETERS.get(par, "T") - lam_T
-            remaining = [
-                ca.if_else(sup[i] > 0.5, lam_T - g["t_support"][i], t3_gait - g["t_swing"][i]) for i in range(N_LEGS)
-            ]
-            t_event = ca.fmax(ca.mmin(ca.vertcat(*remaining)), dt)
-            v_check = v_world * ca.fmin(1.0, t_event / T_r)
+            st = self._stage1(s)
+            slope, v_check, goal = st["slope"], st["v_check"], st["goal"]
+            status = status + _bit(st["slope_status"] != 0, TickStatus.SLOPE_DEGENERATE)
             dmin, dmax, d_status = self.domain_fn(tau_ini, J_ref, sup, v_check, T_r)
-            tau_dir = PARAMETERS.get(par, "tau_dir")
-            steering = ca.fabs(PARAMETERS.get(par, "S_theta")) > 0
-            yaw_goal = ca.if_else(steering, 0.0, _wrap(tau_dir[0] - yaw0))
-            goal = ca.vertcat(yaw_goal, tau_dir[1], tau_dir[2])
             clamped = attitude.clamp_expr(goal, tau_ini, dmin, dmax)
             target, s_scale, s_status = self.safe_fn(tau_ini, vtau, atau, clamped, J_ref, sup, v_check, T_r)
             empty = ca.logic_or(d_status != 0, s_status != 0)
@@ -400,6 +483,8 @@ class _Tick:
             "tau_bias": ca.DM.zeros(3),
             "held": MEMORY.get(mem, "held"),
             "held_z": MEMORY.get(mem, "held_z"),
+            "ocp_status": 0,
+            "ocp_iterations": 0,
             "vtau_estimate": MEMORY.get(mem, "vtau_estimate"),
             "atau_estimate": MEMORY.get(mem, "atau_estimate"),
             "vtau_bias": ca.DM.zeros(3),
@@ -488,23 +573,64 @@ class _Tick:
         return J_out, status, hold
 
 
-def _name(scheme: str, what: str) -> str:
-    return f"{scheme.lower()}_{what}"
+def _check_attitude_mode(scheme: str, attitude_mode: str) -> None:
+    if attitude_mode not in ATTITUDE_MODES:
+        raise InvalidInputError(f"attitude {attitude_mode!r} is not one of {ATTITUDE_MODES}")
+    if attitude_mode == "ocp" and scheme != "WT":
+        raise InvalidInputError(f"attitude 'ocp' is Stage 1 of WT; scheme {scheme!r} plans no attitude")
+
+
+def _name(scheme: str, what: str, attitude_mode: str = "paper") -> str:
+    base = scheme.lower() if attitude_mode == "paper" else f"{scheme.lower()}_{attitude_mode}"
+    return f"{base}_{what}"
 
 
 class StepFunctions:
-    """The CasADi Functions of one scheme's tick (built once per robot and scheme)."""
+    """The CasADi Functions of one scheme's tick (built once per robot, scheme and Stage 1 mode).
 
-    def __init__(self, robot, scheme: str = "WT", gait_spec: gait.GaitSpec | None = None):
+    ``attitude_mode`` ``"ocp"`` (WT only) names the Functions ``wt_ocp_*`` and solves
+    :data:`ATTITUDE_OCP_SPEC` with the online solver of :mod:`hexocp.attitude_ocp` at every cycle
+    start, falling back to the paper's clamp when it does not converge.
+    """
+
+    def __init__(self, robot, scheme: str = "WT", gait_spec: gait.GaitSpec | None = None, attitude_mode: str = "paper"):
         self.robot = robot
         self.scheme = scheme
-        self._tick = _Tick(robot, scheme, gait_spec)
+        self.attitude_mode = attitude_mode
+        self._tick = _Tick(robot, scheme, gait_spec, attitude_mode)
+        # Stage 1 "ocp" differs from "paper" in the cycle start only: every other piece is the
+        # paper mode's own Function object, so that the generated C holds it once
+        self._paper = None if attitude_mode == "paper" else step_functions(robot, scheme, gait_spec)
+
+    def _name(self, what: str) -> str:
+        return _name(self.scheme, what, self.attitude_mode)
 
     @cached_property
     def cycle(self) -> ca.Function:
         """``<s>_cycle(memory, sensors, parameters) -> memory`` at a cycle start."""
         s = _symbols()
-        return ca.Function(_name(self.scheme, "cycle"), [s.mem, s.sens, s.par], [self._tick.cycle_start(s)])
+        if self.attitude_mode == "paper":
+            return ca.Function(self._name("cycle"), [s.mem, s.sens, s.par], [self._tick.cycle_start(s)])
+        from .attitude_ocp import online_solver_function  # builds the sqpmethod solver: only when used
+
+        # the paper's cycle start (shared with wt_step: its target is the fallback), the OCP on the
+        # same data, then the OCP's end attitude patched into the paper's memory
+        inputs = self.ocp_inputs
+        patch_in = [ca.SX.sym("memory", MEMORY.size), ca.SX.sym("tau_end", 3), ca.SX.sym("status"), ca.SX.sym("it")]
+        patch = ca.Function(self._name("ocp_patch"), patch_in, [self._tick.ocp_patch(*patch_in)])
+        solver = online_solver_function(self.robot, ATTITUDE_OCP_SPEC)
+        mx = [ca.MX.sym("memory", MEMORY.size), ca.MX.sym("sensors", SENSORS.size),
+              ca.MX.sym("parameters", PARAMETERS.size)]
+        out = solver(*inputs(*mx))
+        return ca.Function(self._name("cycle"), mx, [patch(self._paper.cycle(*mx), out[0], out[2], out[3])])
+
+    @cached_property
+    def ocp_inputs(self) -> ca.Function:
+        """Stage 1 ``"ocp"``: ``<s>_ocp_inputs(memory, sensors, parameters)`` -> the 9 inputs of
+        :func:`hexocp.attitude_ocp.online_solver_function` at a cycle start, from the memory after
+        the estimate (see :meth:`_Tick.ocp_inputs`)."""
+        s = _symbols()
+        return ca.Function(self._name("ocp_inputs"), [s.mem, s.sens, s.par], self._tick.ocp_inputs(s))
 
     @cached_property
     def sanitize(self) -> ca.Function:
@@ -513,19 +639,23 @@ class StepFunctions:
         The check is one sum (NaN and inf propagate through it, and so does an overflow), and the
         restart a short-circuit selection (a copy in the generated C).
         """
+        if self._paper is not None:
+            return self._paper.sanitize
         m = ca.SX.sym("memory", MEMORY.size)
-        check = ca.Function(_name(self.scheme, "memory_ok"), [m], [ca.fabs(ca.sum1(m)) < 1e300])
+        check = ca.Function(self._name("memory_ok"), [m], [ca.fabs(ca.sum1(m)) < 1e300])
         mx = ca.MX.sym("memory", MEMORY.size)
         ok = check(mx)
         safe = ca.if_else(ok, mx, ca.MX.zeros(MEMORY.size), True)
-        return ca.Function(_name(self.scheme, "memory_check"), [mx], [safe, 1 - ok])
+        return ca.Function(self._name("memory_check"), [mx], [safe, 1 - ok])
 
     @cached_property
     def estimator(self) -> ca.Function:
         """``<s>_estimate(memory, sensors, parameters) -> memory``: the attitude estimate of the tick."""
+        if self._paper is not None:
+            return self._paper.estimator
         s = _symbols()
         block = ca.Function(
-            _name(self.scheme, "estimate_block"), [s.mem, s.sens, s.par], [self._tick.estimate(s.mem, s.sens, s.par)]
+            self._name("estimate_block"), [s.mem, s.sens, s.par], [self._tick.estimate(s.mem, s.sens, s.par)]
         )
         mx = [
             ca.MX.sym("memory", MEMORY.size),
@@ -534,17 +664,29 @@ class StepFunctions:
         ]
         first, last = MEMORY.slice(ESTIMATE_FIELDS[0]).start, MEMORY.slice(ESTIMATE_FIELDS[-1]).stop
         out = ca.vertcat(mx[0][:first], block(*mx), mx[0][last:])
-        return ca.Function(_name(self.scheme, "estimate"), mx, [out])
+        return ca.Function(self._name("estimate"), mx, [out])
 
     @cached_property
     def keep(self) -> ca.Function:
+        if self._paper is not None:
+            return self._paper.keep
         s = _symbols()
-        return ca.Function(_name(self.scheme, "keep"), [s.mem, s.sens, s.par], [s.mem])
+        return ca.Function(self._name("keep"), [s.mem, s.sens, s.par], [s.mem])
 
     @cached_property
     def flag(self) -> ca.Function:
+        if self._paper is not None:
+            return self._paper.flag
         s = _symbols()
-        return ca.Function(_name(self.scheme, "cycle_flag"), [s.mem, s.sens, s.par], [self._tick.cycle_flag(s)])
+        return ca.Function(self._name("cycle_flag"), [s.mem, s.sens, s.par], [self._tick.cycle_flag(s)])
+
+    @cached_property
+    def plan_tick(self) -> ca.Function:
+        """``<s>_plan_tick(memory, sensors, parameters) -> memory', C_P[18], status`` after the cycle switch."""
+        if self._paper is not None:
+            return self._paper.plan_tick
+        s = _symbols()
+        return ca.Function(self._name("plan_tick"), [s.mem, s.sens, s.par], list(self._tick.plan(s)))
 
     @cached_property
     def plan(self) -> ca.Function:
@@ -559,14 +701,12 @@ class StepFunctions:
         )
         mem_s, bad = self.sanitize(mem)
         mem_s = self.estimator(mem_s, sens, par)
-        switch = ca.Function.if_else(_name(self.scheme, "cycle_switch"), self.cycle, self.keep)
+        switch = ca.Function.if_else(self._name("cycle_switch"), self.cycle, self.keep)
         mem_c = switch(self.flag(mem_s, sens, par), mem_s, sens, par)
-        s = _symbols()
-        plan_sx = ca.Function(_name(self.scheme, "plan_tick"), [s.mem, s.sens, s.par], list(self._tick.plan(s)))
-        m1, C_P, status = plan_sx(mem_c, sens, par)
+        m1, C_P, status = self.plan_tick(mem_c, sens, par)
         status = status + bad * int(TickStatus.MEMORY_INVALID)
         return ca.Function(
-            _name(self.scheme, "plan"),
+            self._name("plan"),
             [mem, sens, par],
             [m1, C_P, status],
             ["memory", "sensors", "parameters"],
@@ -579,10 +719,12 @@ class StepFunctions:
 
         Returns ``memory', J[18], status``: the IK and the safety layer of the tick.
         """
+        if self._paper is not None:
+            return self._paper.finish
         s = _symbols()
         mp, cp, st = ca.SX.sym("memory_planned", MEMORY.size), ca.SX.sym("C_P", 18), ca.SX.sym("status")
         safety = ca.Function(
-            _name(self.scheme, "safety"),
+            self._name("safety"),
             [mp, cp, st, s.mem, s.sens, s.par],
             list(self._tick.finish(mp, cp, st, s.mem, s.sens, s.par)),
         )
@@ -605,7 +747,7 @@ class StepFunctions:
         j, i = MEMORY.slice("J_cmd"), MEMORY.slice("initialized")
         mem_next = ca.vertcat(base[: i.start], initialized, base[i.stop : j.start], J, base[j.stop :])
         return ca.Function(
-            _name(self.scheme, "finish"),
+            self._name("finish"),
             mx,
             [mem_next, J, status],
             ["memory_planned", "C_P", "plan_status", "memory", "sensors", "parameters"],
@@ -623,7 +765,7 @@ class StepFunctions:
         m1, C_P, st = self.plan(mem, sens, par)
         m2, J, st2 = self.finish(m1, C_P, st, self.sanitize(mem)[0], sens, par)
         return ca.Function(
-            _name(self.scheme, "step"),
+            self._name("step"),
             [mem, sens, par],
             [m2, J, st2],
             ["memory", "sensors", "parameters"],
@@ -632,19 +774,22 @@ class StepFunctions:
 
 
 _CACHE: dict[tuple, StepFunctions] = {}
+_N_SENSORS = SENSORS.size
 
 
-def step_functions(robot, scheme: str = "WT", gait_spec: gait.GaitSpec | None = None) -> StepFunctions:
-    """The (cached) tick Functions of ``scheme`` (``"WO"`` or ``"WT"``) for ``robot``."""
-    key = (robot.urdf_sha256, scheme, gait_spec or gait.GaitSpec())
+def step_functions(
+    robot, scheme: str = "WT", gait_spec: gait.GaitSpec | None = None, attitude_mode: str = "paper"
+) -> StepFunctions:
+    """The (cached) tick Functions of ``scheme`` (``"WO"`` or ``"WT"``) and Stage 1 mode for ``robot``."""
+    key = (robot.urdf_sha256, scheme, gait_spec or gait.GaitSpec(), attitude_mode)
     if key not in _CACHE:
-        _CACHE[key] = StepFunctions(robot, scheme, gait_spec)
+        _CACHE[key] = StepFunctions(robot, scheme, gait_spec, attitude_mode)
     return _CACHE[key]
 
 
-def step_function(robot, scheme: str = "WT") -> ca.Function:
+def step_function(robot, scheme: str = "WT", attitude_mode: str = "paper") -> ca.Function:
     """``<scheme>_step(memory, sensors, parameters) -> memory', J[18], status`` (CasADi Function)."""
-    return step_functions(robot, scheme).step
+    return step_functions(robot, scheme, attitude_mode=attitude_mode).step
 
 
 def initial_memory() -> np.ndarray:
@@ -662,17 +807,20 @@ class Controller:
         step: an alternative implementation of the step Function with the same signature (for
             example the generated C loaded by :func:`hexocp.codegen.load`); the CasADi Function by
             default.
+        attitude: Stage 1 of WT, ``"paper"`` or ``"ocp"`` (:data:`ATTITUDE_MODES`).
     """
 
-    def __init__(self, robot, parameters, scheme: str = "WT", step=None):
+    def __init__(self, robot, parameters, scheme: str = "WT", step=None, attitude: str = "paper"):
         if scheme not in BASE_SCHEMES:
             raise InvalidInputError(f"scheme {scheme!r} is not one of {BASE_SCHEMES} (WF/WV schemes: hexocp.schemes)")
+        _check_attitude_mode(scheme, attitude)
         self.robot = robot
         self.scheme = scheme
+        self.attitude = attitude
         self.parameters = np.asarray(parameters.vector() if hasattr(parameters, "vector") else parameters, dtype=float)
         if self.parameters.size != PARAMETERS.size:
             raise InvalidInputError(f"parameters must have {PARAMETERS.size} values, got {self.parameters.size}")
-        self._step = step or step_function(robot, scheme)
+        self._step = step or step_function(robot, scheme, attitude)
         self.memory = initial_memory()
         self.status = 0
 
@@ -683,8 +831,8 @@ class Controller:
     def step(self, sensors) -> np.ndarray:
         """One tick: returns the actuator targets (6, 3); ``self.status`` holds the TickStatus bits."""
         sensors = np.asarray(sensors, dtype=float).reshape(-1)
-        if sensors.size != SENSORS.size:
-            raise InvalidInputError(f"sensors must have {SENSORS.size} values (layout.SENSORS), got {sensors.size}")
+        if sensors.size != _N_SENSORS:
+            raise InvalidInputError(f"sensors must have {_N_SENSORS} values (layout.SENSORS), got {sensors.size}")
         mem, J, status = self._step(self.memory, sensors, self.parameters)
         self.memory = np.asarray(mem, dtype=float).ravel()
         self.status = int(np.asarray(status).ravel()[0])
@@ -699,6 +847,8 @@ class Controller:
 
 
 __all__ = [
+    "ATTITUDE_MODES",
+    "ATTITUDE_OCP_SPEC",
     "BASE_SCHEMES",
     "Controller",
     "ERROR_BITS",

@@ -53,6 +53,24 @@ int hexocp_attitude_eval_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casa
 #define hexocp_attitude_eval_SZ_RES 3
 #define hexocp_attitude_eval_SZ_IW 0
 #define hexocp_attitude_eval_SZ_W 47
+int hexocp_attitude_ocp(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int hexocp_attitude_ocp_checkout(void);
+void hexocp_attitude_ocp_release(int mem);
+void hexocp_attitude_ocp_incref(void);
+void hexocp_attitude_ocp_decref(void);
+casadi_int hexocp_attitude_ocp_n_in(void);
+casadi_int hexocp_attitude_ocp_n_out(void);
+casadi_real hexocp_attitude_ocp_default_in(casadi_int i);
+const char* hexocp_attitude_ocp_name_in(casadi_int i);
+const char* hexocp_attitude_ocp_name_out(casadi_int i);
+const casadi_int* hexocp_attitude_ocp_sparsity_in(casadi_int i);
+const casadi_int* hexocp_attitude_ocp_sparsity_out(casadi_int i);
+int hexocp_attitude_ocp_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int hexocp_attitude_ocp_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define hexocp_attitude_ocp_SZ_ARG 56
+#define hexocp_attitude_ocp_SZ_RES 30
+#define hexocp_attitude_ocp_SZ_IW 75
+#define hexocp_attitude_ocp_SZ_W 3029
 int hexocp_domain(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hexocp_domain_checkout(void);
 void hexocp_domain_release(int mem);
@@ -142,7 +160,25 @@ int hexocp_wo_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int
 #define hexocp_wo_step_SZ_ARG 18
 #define hexocp_wo_step_SZ_RES 14
 #define hexocp_wo_step_SZ_IW 0
-#define hexocp_wo_step_SZ_W 2497
+#define hexocp_wo_step_SZ_W 2515
+int hexocp_wt_ocp_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int hexocp_wt_ocp_step_checkout(void);
+void hexocp_wt_ocp_step_release(int mem);
+void hexocp_wt_ocp_step_incref(void);
+void hexocp_wt_ocp_step_decref(void);
+casadi_int hexocp_wt_ocp_step_n_in(void);
+casadi_int hexocp_wt_ocp_step_n_out(void);
+casadi_real hexocp_wt_ocp_step_default_in(casadi_int i);
+const char* hexocp_wt_ocp_step_name_in(casadi_int i);
+const char* hexocp_wt_ocp_step_name_out(casadi_int i);
+const casadi_int* hexocp_wt_ocp_step_sparsity_in(casadi_int i);
+const casadi_int* hexocp_wt_ocp_step_sparsity_out(casadi_int i);
+int hexocp_wt_ocp_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int hexocp_wt_ocp_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define hexocp_wt_ocp_step_SZ_ARG 63
+#define hexocp_wt_ocp_step_SZ_RES 37
+#define hexocp_wt_ocp_step_SZ_IW 75
+#define hexocp_wt_ocp_step_SZ_W 5362
 int hexocp_wt_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hexocp_wt_step_checkout(void);
 void hexocp_wt_step_release(int mem);
@@ -160,10 +196,11 @@ int hexocp_wt_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int
 #define hexocp_wt_step_SZ_ARG 18
 #define hexocp_wt_step_SZ_RES 14
 #define hexocp_wt_step_SZ_IW 0
-#define hexocp_wt_step_SZ_W 2497
+#define hexocp_wt_step_SZ_W 2515
 void hexocp_casadi_version(int* major, int* minor, int* patch);
 int hexocp_casadi_int_size(void);
 int hexocp_casadi_real_size(void);
+int hexocp_max_num_threads(void);
 #ifdef __cplusplus
 } /* extern "C" */
 #endif

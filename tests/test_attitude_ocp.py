@@ -626,3 +626,24 @@ def test_generated_c_free_T_r_agrees_with_ipopt_on_200_states(robot, tmp_path, c
     cdll = build_c(robot, spec, tmp_path, c_cache)
     rng = np.random.default_rng(51)
     _c_against_ipopt(robot, spec, cdll, [moderate_state(robot, rng, k) for k in range(200)])
+
+
+def test_controller_spec_online_agrees_with_ipopt_and_stays_inside(robot, rng):
+    """The spec the controller solves (hexocp.controller.ATTITUDE_OCP_SPEC: N = 4, Gauss-Newton):
+    sqpmethod (CasADi) agrees with IPOPT on tau_end within AGREE_TOL, and both keep their sample
+    constraints and, on a 10x denser grid, the hard URDF limits (POS_TOL, VEL_TOL)."""
+    from hexocp.controller import ATTITUDE_OCP_SPEC as spec
+
+    n_both, worst_d, worst_v = 0, 0.0, 0.0
+    for k in range(30):
+        st = moderate_state(robot, rng, k) if k % 2 else hard_state(robot, rng, k)
+        off, on = solve_offline(robot, st, spec), solve_online(robot, st, spec)
+        for sol in (off, on):
+            if sol.ok:
+                worst_v = max(worst_v, assert_inside(robot, st, sol, spec, (k, sol.solver))[1])
+        if off.ok and on.ok:
+            n_both += 1
+            worst_d = max(worst_d, float(np.abs(off.tau_end - on.tau_end).max()))
+    print(f"\ncontroller spec: {n_both}/30 both ok, max |d tau_end| {worst_d:.2e} rad, dense-grid rate {worst_v:.3f}")
+    assert n_both >= 25
+    assert worst_d <= AGREE_TOL

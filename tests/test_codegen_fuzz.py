@@ -63,7 +63,7 @@ def test_whole_input_bad(name, fuzz_lib, fuzz_gens, robot):
             out = as_tuple(f(*x))
             _assert_finite(name, label, out)
             assert max_error(out, g.outputs(x)) <= TOL, label
-            if si is not None:
+            if si is not None and port.name not in g.spec.tolerant:
                 assert g.spec.status_bad(out[si]).any(), f"{name}: status does not flag {label}"
 
 

@@ -29,13 +29,14 @@ def plane_distance(points, beta, H=1.3):
     return (points[:, 2] - (-H / np.cos(beta) + points[:, 0] * np.tan(beta))) * np.cos(beta)
 
 
-def walk(robot, scheme, slope_deg, ticks, tau0=(0.0, 0.0, 0.0), preset="table2", record=None):
-    params = load_preset(preset)
+def walk(robot, scheme, slope_deg, ticks, tau0=(0.0, 0.0, 0.0), preset="table2", params=None, attitude="paper"):
+    params = load_preset(preset) if params is None else params
     J, R0, beta = stance_on_plane(robot, slope_deg, tau0)
-    ctl = Controller(robot, params, scheme)
+    ctl = Controller(robot, params, scheme, attitude=attitude)
     world = KinematicWorld(robot, J, R0, np.zeros(3), np.ones(6, bool))
     tau, vtau, atau = world.attitude, np.zeros(3), np.zeros(3)
-    log = {"J": [], "status": [], "tau": [], "plan": [], "touchdown": [], "residual": [], "cycle_start": []}
+    log = {"J": [], "status": [], "tau": [], "plan": [], "touchdown": [], "residual": [], "cycle_start": [],
+           "ocp_status": [], "tau_target": [], "coeffs": [], "support": []}
     for _ in range(ticks):
         sensors = SENSORS.pack(tau=tau, vtau=vtau, atau=atau, J=J, foot_force=np.zeros(18))
         J = ctl.step(sensors)
@@ -58,6 +59,10 @@ def walk(robot, scheme, slope_deg, ticks, tau0=(0.0, 0.0, 0.0), preset="table2",
         log["plan"].append(plan)
         log["residual"].append(world.residual)
         log["cycle_start"].append(m["t_r"][0] == 0.0)
+        log["ocp_status"].append(m["ocp_status"][0])
+        log["support"].append(support)
+        log["tau_target"].append(m["tau_target"].copy())
+        log["coeffs"].append(m["coeffs"].copy())
     return {k: (np.array(v) if k != "touchdown" else v) for k, v in log.items()}, world, beta
 
 

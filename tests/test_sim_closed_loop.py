@@ -19,8 +19,21 @@ def test_runspec_validation():
         RunSpec(duration=1.0)
     with pytest.raises(InvalidInputError, match="attitude 'best'"):
         RunSpec(attitude="best")
-    with pytest.raises(InvalidInputError, match="not wired into the controller yet"):
-        RunSpec(attitude="ocp")
+    with pytest.raises(InvalidInputError, match="Stage 1 of WT; scheme 'WFT'"):
+        RunSpec(scheme="WFT", attitude="ocp")
+    with pytest.raises(InvalidInputError, match=r"tau_dir_deg = \(0, 95, 0\)"):
+        RunSpec(tau_dir_deg=(0, 95, 0))
+    assert RunSpec(attitude="ocp", tau_dir_deg=(0, 8, 0)).label() == "WT ocp goal=0,8,0"
+
+
+def test_simulate_ocp_reports_its_solves(capsys):
+    """Stage 1 ocp in the closed loop: every cycle start solved on flat ground, and reported."""
+    assert main(["simulate", "--scheme", "WT", "--attitude", "ocp", "--terrain", "flat", "--duration", "3",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["attitude"] == "ocp"
+    assert out["ocp"]["cycles"] >= 3 and out["ocp"]["solved"] == out["ocp"]["cycles"]
+    assert out["pitch.max_abs_te_deg"] < 0.1 and not out["fell"]
 
 
 def test_simulate_cli_json(capsys):

@@ -1,10 +1,15 @@
-"""``hexocp experiment table3|table4|table6``: the paper's experiment grids in simulation."""
+"""``hexocp experiment table3|table4|table6|ocp``: the paper's experiment grids in simulation.
+
+``ocp`` compares WT's Stage 1 ``paper`` with ``ocp`` (hexocp.attitude_ocp), see hexocp.sim.experiments.
+"""
 
 from __future__ import annotations
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("name", choices=("table3", "table4", "table6"), help="which of the paper's tables")
+    from ..sim.experiments import EXPERIMENTS
+
+    parser.add_argument("name", choices=EXPERIMENTS, help="a table of the paper, or ocp (Stage 1 paper vs OCP)")
     parser.add_argument("--seeds", type=int, default=5, help="seeds per row (default 5)")
     parser.add_argument("--duration", type=float, default=60.0, help="simulated time per run [s] (default 60)")
     parser.add_argument("--processes", type=int, default=None, help="parallel runs (default: the number of cores)")

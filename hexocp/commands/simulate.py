@@ -17,7 +17,10 @@ def add_arguments(parser) -> None:
         "--T-r", dest="T_r", type=float, default=None, help="adjustment time [s] (default: the preset's)"
     )
     parser.add_argument(
-        "--attitude", choices=("paper", "ocp"), default="paper", help="Stage 1 of WT/WFT (default paper)"
+        "--attitude",
+        choices=("paper", "ocp"),
+        default="paper",
+        help="Stage 1 of WT: the paper's clamp or the online attitude OCP (default paper)",
     )
     parser.add_argument(
         "--implementation",

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..controller import ATTITUDE_MODES, MEMORY
 from ..exceptions import InvalidInputError
 
 #: Schemes of the paper (ERRATA.md, "Names of the control schemes").
@@ -42,11 +43,13 @@ class RunSpec:
         seed: terrain and sensor-noise seed.
         noise: add the IMU / encoder / force sensor noise of ``hexocp.sim.SimConfig``.
         T_r: adjustment time [s] overriding the preset's (Table 3), or None.
-        attitude: Stage 1 of WT / WFT: ``"paper"`` (domain + Eq. 18 clamp); ``"ocp"`` is refused
-            for now (the online OCP is too slow for the 1 ms tick, see hexocp.attitude_ocp).
+        attitude: Stage 1 of WT: ``"paper"`` (domain + Eq. 18 clamp) or ``"ocp"`` (the online
+            attitude OCP of hexocp.attitude_ocp at every cycle start, the clamp as its fallback).
         implementation: WO / WT tick in ``"c"``, ``"casadi"``, or ``"auto"`` (C if it builds).
         walk: False keeps the robot standing (step lengths zero).
         settle_time: metrics start here [s].
+        tau_dir_deg: desired attitude [yaw, pitch, roll] [deg] overriding the preset's, or None;
+            the tracking errors are measured from it.
     """
 
     scheme: str = "WT"
@@ -60,6 +63,7 @@ class RunSpec:
     implementation: str = "auto"
     walk: bool = True
     settle_time: float = SETTLE_TIME
+    tau_dir_deg: tuple[float, float, float] | None = None
 
     def __post_init__(self):
         if self.scheme not in SCHEMES:
@@ -68,18 +72,20 @@ class RunSpec:
             raise InvalidInputError(f"duration = {self.duration} s must exceed the settle time {self.settle_time} s")
         if self.implementation not in IMPLEMENTATIONS:
             raise InvalidInputError(f"implementation {self.implementation!r} is not one of {IMPLEMENTATIONS}")
-        if self.attitude not in ("paper", "ocp"):
-            raise InvalidInputError(f"attitude {self.attitude!r} must be 'paper' or 'ocp'")
-        if self.attitude == "ocp":
-            raise InvalidInputError(
-                "attitude='ocp' is not wired into the controller yet: the online attitude OCP "
-                "(hexocp.attitude_ocp) takes about 1.5 ms per solve in C, more than the 1 ms tick; "
-                "use hexocp.attitude_ocp.solve_offline / solve_online outside the loop"
-            )
+        if self.tau_dir_deg is not None and not (
+            len(self.tau_dir_deg) == 3 and all(np.isfinite(v) and abs(v) < 90 for v in self.tau_dir_deg)
+        ):
+            raise InvalidInputError(f"tau_dir_deg = {self.tau_dir_deg} must be 3 finite angles within +-90 deg")
+        if self.attitude not in ATTITUDE_MODES:
+            raise InvalidInputError(f"attitude {self.attitude!r} is not one of {ATTITUDE_MODES}")
+        if self.attitude == "ocp" and self.scheme != "WT":
+            raise InvalidInputError(f"attitude 'ocp' is Stage 1 of WT; scheme {self.scheme!r} does not use it")
 
     def label(self) -> str:
         extra = f" T_r={self.T_r:g}s" if self.T_r is not None else ""
-        return f"{self.scheme}{extra}"
+        stage1 = " ocp" if self.attitude == "ocp" else ""
+        goal = "" if self.tau_dir_deg is None else " goal=" + ",".join(f"{v:g}" for v in self.tau_dir_deg)
+        return f"{self.scheme}{stage1}{extra}{goal}"
 
 
 @dataclass
@@ -113,19 +119,24 @@ def _parameters(spec: RunSpec):
         changes["T_r"] = float(spec.T_r)
     if not spec.walk:
         changes.update(S_x=0.0, S_y=0.0, S_theta=0.0)
+    if spec.tau_dir_deg is not None:
+        changes["tau_dir"] = tuple(float(np.radians(v)) for v in spec.tau_dir_deg)
     return replace(params, **changes) if changes else params
 
 
 _LIBRARY = {}
+_T_R = MEMORY.slice("t_r").start
+_OCP_STATUS, _OCP_ITERATIONS = MEMORY.slice("ocp_status").start, MEMORY.slice("ocp_iterations").start
 
 
-def _c_step(scheme: str):
-    """The generated C of ``hexocp_<scheme>_step`` (compiled and cached once per process)."""
+def _c_step(scheme: str, attitude: str = "paper"):
+    """The generated C of ``hexocp_<scheme>[_ocp]_step`` (compiled and cached once per process)."""
     from .. import codegen
 
     if "lib" not in _LIBRARY:
         _LIBRARY["lib"] = codegen.load()
-    return getattr(_LIBRARY["lib"], f"hexocp_{scheme.lower()}_step")
+    stage1 = "_ocp" if attitude == "ocp" else ""
+    return getattr(_LIBRARY["lib"], f"hexocp_{scheme.lower()}{stage1}_step")
 
 
 def make_controller(robot, spec: RunSpec):
@@ -137,11 +148,12 @@ def make_controller(robot, spec: RunSpec):
     if spec.scheme in ("WO", "WT"):
         if spec.implementation in ("auto", "c"):
             try:
-                return Controller(robot, params, spec.scheme, step=_c_step(spec.scheme)), "c"
+                step = _c_step(spec.scheme, spec.attitude)
+                return Controller(robot, params, spec.scheme, step=step, attitude=spec.attitude), "c"
             except CodegenError:
                 if spec.implementation == "c":
                     raise
-        return Controller(robot, params, spec.scheme), "casadi"
+        return Controller(robot, params, spec.scheme, attitude=spec.attitude), "casadi"
     from ..schemes import make_controller as make_scheme
 
     return make_scheme(robot, params, spec.scheme), "casadi"
@@ -165,6 +177,7 @@ def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
     status_counts: dict[int, int] = {}
     foot1 = np.empty((n, 3)) if record else None
     statuses = np.empty(n, dtype=np.int64) if record else None
+    ocp_log = [] if spec.attitude == "ocp" else None
     y = sim.sensors()
     start = time.perf_counter()
     ticks = 0
@@ -173,6 +186,8 @@ def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
         st = ctl.status
         if st:
             status_counts[st] = status_counts.get(st, 0) + 1
+        if ocp_log is not None and ctl.memory[_T_R] == 0.0:  # a cycle start: the OCP was solved
+            ocp_log.append((int(ctl.memory[_OCP_STATUS]), int(ctl.memory[_OCP_ITERATIONS])))
         if record:
             foot1[k] = robot.fk(J)[0]
             statuses[k] = st
@@ -190,6 +205,8 @@ def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
     metrics["target_limit_violations"] = int(sim.target_limit_violations)
     metrics["controller_error_ticks"] = int(sum(v for s, v in status_counts.items() if s & ERROR_BITS))
     metrics["controller_status_counts"] = {str(s): v for s, v in sorted(status_counts.items())}
+    if ocp_log is not None:
+        metrics["ocp"] = _ocp_summary(ocp_log)
     traces = {}
     if record:
         h = sim.history()
@@ -204,6 +221,22 @@ def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
             "lam": params.lam,
         }
     return RunResult(spec, metrics, impl, traces)
+
+
+def _ocp_summary(log) -> dict:
+    """Cycle starts of Stage 1 ``ocp``: how many, how many solved (status OK), iteration counts."""
+    if not log:
+        return {"cycles": 0, "solved": 0, "status_counts": {}, "iterations_median": 0.0, "iterations_max": 0}
+    status = np.array([s for s, _ in log])
+    iters = np.array([i for _, i in log])
+    values, counts = np.unique(status, return_counts=True)
+    return {
+        "cycles": len(log),
+        "solved": int(np.sum(status == 0)),
+        "status_counts": {str(int(v)): int(c) for v, c in zip(values, counts, strict=True)},
+        "iterations_median": float(np.median(iters)),
+        "iterations_max": int(iters.max()),
+    }
 
 
 def _run_star(args):

@@ -4,6 +4,9 @@
 * ``table4``: the six schemes on the soft terrain, Table 2 preset.
 * ``table6``: the schemes on the natural soft slope (``slope``), Table 5 preset, desired pitch and
   roll zero. The paper did not run WO there; hexocp adds it, for the early landing of Fig. 6.
+* ``ocp``: WT with Stage 1 ``paper`` against Stage 1 ``ocp`` (hexocp.attitude_ocp) on ``soft``
+  (Table 2), on ``slope`` (Table 5), and on ``soft`` with a desired pitch of 8 deg, where the
+  paper's plan drives support joints into their velocity limits (not in the paper).
 
 Each row is averaged over seeds (terrain layout and sensor noise); the printed table has the
 paper's layout, with the paper's measured values beside hexocp's simulated ones.
@@ -17,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..controller import TickStatus
 from ..exceptions import InvalidInputError
 from .closed_loop import RunResult, RunSpec, run_many
 
@@ -46,6 +50,8 @@ PAPER = {
 }
 
 METRIC_KEYS = ("pitch.max_abs_te_deg", "pitch.std_deg", "roll.max_abs_te_deg", "roll.std_deg")
+#: The experiment grids of :func:`grid`.
+EXPERIMENTS = ("table3", "table4", "table6", "ocp")
 
 
 @dataclass(frozen=True)
@@ -73,7 +79,16 @@ def grid(name: str, duration: float = 60.0, noise: bool = True) -> list[Row]:
         return [
             Row(s, RunSpec(s, "slope", "table5", duration, noise=noise)) for s in ("WO", "WF", "WV", "WT", "WFV", "WFT")
         ]
-    raise InvalidInputError(f"unknown experiment {name!r}; choose table3, table4 or table6")
+    if name == "ocp":
+        rows = []
+        for terrain, preset, goal in (("soft", "table2", None), ("slope", "table5", None), ("soft", "table2", 8.0)):
+            tau_dir = None if goal is None else (0.0, goal, 0.0)
+            where = terrain if goal is None else f"{terrain} pitch {goal:g}"
+            for stage1 in ("paper", "ocp"):
+                spec = RunSpec("WT", terrain, preset, duration, noise=noise, attitude=stage1, tau_dir_deg=tau_dir)
+                rows.append(Row(f"{stage1} {where}", spec))
+        return rows
+    raise InvalidInputError(f"unknown experiment {name!r}; choose one of {EXPERIMENTS}")
 
 
 @dataclass
@@ -93,6 +108,12 @@ class ExperimentResult:
         out["controller_error_ticks"] = int(sum(r.metrics["controller_error_ticks"] for r in runs))
         out["real_time_factor"] = float(np.median([r.metrics["real_time_factor"] for r in runs]))
         out["final_pitch_deg"] = float(np.mean([r.metrics.get("final_pitch_deg", np.nan) for r in runs]))
+        out["rate_limited_ticks"] = int(sum(_ticks_with(r, TickStatus.RATE_LIMITED) for r in runs))
+        out["clamped_ticks"] = int(sum(_ticks_with(r, TickStatus.JOINT_LIMIT_CLAMPED) for r in runs))
+        if all("ocp" in r.metrics for r in runs):
+            out["ocp_cycles"] = int(sum(r.metrics["ocp"]["cycles"] for r in runs))
+            out["ocp_solved"] = int(sum(r.metrics["ocp"]["solved"] for r in runs))
+            out["ocp_iterations_max"] = int(max(r.metrics["ocp"]["iterations_max"] for r in runs))
         return out
 
     def as_dict(self) -> dict:
@@ -100,18 +121,18 @@ class ExperimentResult:
             "experiment": self.name,
             "seeds": self.seeds,
             "rows": {row.label: self.mean(row.label) for row in self.rows},
-            "paper": {k: dict(zip(METRIC_KEYS, v, strict=True)) for k, v in PAPER[self.name].items()},
+            "paper": {k: dict(zip(METRIC_KEYS, v, strict=True)) for k, v in PAPER.get(self.name, {}).items()},
             "runs": {label: [r.as_dict() for r in runs] for label, runs in self.results.items()},
         }
 
     def table(self) -> str:
         """The table in the paper's layout: hexocp's mean over seeds, and the paper's values."""
-        paper = PAPER[self.name]
+        paper = PAPER.get(self.name, {})
         head = (
-            f"{'Experiment group':<16} {'Pitch (deg)':^27} {'Roll (deg)':^27}   "
+            f"{'Experiment group':<20} {'Pitch (deg)':^27} {'Roll (deg)':^27}   "
             f"{'paper: pitch':^15} {'paper: roll':^15}\n"
-            f"{'':<16} {'Max. Abs. TE':>13} {'Std. Dev.':>13} {'Max. Abs. TE':>13} {'Std. Dev.':>13}   "
-            f"{'TE':>7} {'std':>7} {'TE':>7} {'std':>7}  falls  limit-hits  ctl-errors"
+            f"{'':<20} {'Max. Abs. TE':>13} {'Std. Dev.':>13} {'Max. Abs. TE':>13} {'Std. Dev.':>13}   "
+            f"{'TE':>7} {'std':>7} {'TE':>7} {'std':>7}  falls  limit-hits  ctl-errors  min-margin"
         )
         lines = [head]
         for row in self.rows:
@@ -119,11 +140,19 @@ class ExperimentResult:
             p = paper.get(row.label)
             ptxt = " ".join(f"{v:7.3f}" for v in p) if p else f"{'(not run in the paper)':>31}"
             lines.append(
-                f"{row.label:<16} {m[METRIC_KEYS[0]]:13.3f} {m[METRIC_KEYS[1]]:13.3f} {m[METRIC_KEYS[2]]:13.3f} "
+                f"{row.label:<20} {m[METRIC_KEYS[0]]:13.3f} {m[METRIC_KEYS[1]]:13.3f} {m[METRIC_KEYS[2]]:13.3f} "
                 f"{m[METRIC_KEYS[3]]:13.3f}   {ptxt}  {m['fell']:5d}  {m['joint_limit_violations']:10d}  "
-                f"{m['controller_error_ticks']:10d}"
+                f"{m['controller_error_ticks']:10d}  {100 * m['min_joint_margin']:9.2f}%"
             )
-        lines.append(f"(hexocp: mean over seeds {self.seeds}, MuJoCo; paper: the real robot, one run each)")
+        lines.append(f"(hexocp: mean over seeds {self.seeds}, MuJoCo; paper: the real robot, one run each; "
+                     "min-margin: smallest measured joint margin over the runs, % of the range)")
+        if self.name == "ocp":
+            lines.append("")
+            lines.append(f"{'Experiment group':<24} {'clamped ticks':>14} {'rate-limited':>13} {'OCP solved':>16}")
+            for row in self.rows:
+                m = self.mean(row.label)
+                solved = f"{m['ocp_solved']}/{m['ocp_cycles']}" if "ocp_cycles" in m else "-"
+                lines.append(f"{row.label:<24} {m['clamped_ticks']:>14d} {m['rate_limited_ticks']:>13d} {solved:>16}")
         return "\n".join(lines)
 
 
@@ -168,10 +197,15 @@ def write(result: ExperimentResult, out_dir: str | Path) -> list[Path]:
     return paths
 
 
+def _ticks_with(result: RunResult, bit: int) -> int:
+    """Ticks whose controller status has ``bit`` (from the run's status counts)."""
+    return sum(n for s, n in result.metrics["controller_status_counts"].items() if int(s) & bit)
+
+
 def _json_default(x):
     if isinstance(x, np.generic):
         return x.item()
     raise TypeError(type(x))
 
 
-__all__ = ["METRIC_KEYS", "PAPER", "ExperimentResult", "Row", "grid", "run_experiment", "write"]
+__all__ = ["EXPERIMENTS", "METRIC_KEYS", "PAPER", "ExperimentResult", "Row", "grid", "run_experiment", "write"]

@@ -13,10 +13,10 @@
 
 #define HX_MAX(a, b) ((a) > (b) ? (a) : (b))
 /* one static work area, large enough for every generated function (from the *_SZ_* macros) */
-#define SZ_ARG HX_MAX(hexocp_wt_step_SZ_ARG, HX_MAX(hexocp_wo_step_SZ_ARG, HX_MAX(hexocp_slope_SZ_ARG, HX_MAX(hexocp_ik_SZ_ARG, HX_MAX(hexocp_fk_SZ_ARG, HX_MAX(hexocp_domain_SZ_ARG, HX_MAX(hexocp_attitude_eval_SZ_ARG, HX_MAX(hexocp_attitude_coeffs_SZ_ARG, 0))))))))
-#define SZ_RES HX_MAX(hexocp_wt_step_SZ_RES, HX_MAX(hexocp_wo_step_SZ_RES, HX_MAX(hexocp_slope_SZ_RES, HX_MAX(hexocp_ik_SZ_RES, HX_MAX(hexocp_fk_SZ_RES, HX_MAX(hexocp_domain_SZ_RES, HX_MAX(hexocp_attitude_eval_SZ_RES, HX_MAX(hexocp_attitude_coeffs_SZ_RES, 0))))))))
-#define SZ_IW HX_MAX(hexocp_wt_step_SZ_IW, HX_MAX(hexocp_wo_step_SZ_IW, HX_MAX(hexocp_slope_SZ_IW, HX_MAX(hexocp_ik_SZ_IW, HX_MAX(hexocp_fk_SZ_IW, HX_MAX(hexocp_domain_SZ_IW, HX_MAX(hexocp_attitude_eval_SZ_IW, HX_MAX(hexocp_attitude_coeffs_SZ_IW, 0))))))))
-#define SZ_W HX_MAX(hexocp_wt_step_SZ_W, HX_MAX(hexocp_wo_step_SZ_W, HX_MAX(hexocp_slope_SZ_W, HX_MAX(hexocp_ik_SZ_W, HX_MAX(hexocp_fk_SZ_W, HX_MAX(hexocp_domain_SZ_W, HX_MAX(hexocp_attitude_eval_SZ_W, HX_MAX(hexocp_attitude_coeffs_SZ_W, 0))))))))
+#define SZ_ARG HX_MAX(hexocp_wt_step_SZ_ARG, HX_MAX(hexocp_wt_ocp_step_SZ_ARG, HX_MAX(hexocp_wo_step_SZ_ARG, HX_MAX(hexocp_slope_SZ_ARG, HX_MAX(hexocp_ik_SZ_ARG, HX_MAX(hexocp_fk_SZ_ARG, HX_MAX(hexocp_domain_SZ_ARG, HX_MAX(hexocp_attitude_ocp_SZ_ARG, HX_MAX(hexocp_attitude_eval_SZ_ARG, HX_MAX(hexocp_attitude_coeffs_SZ_ARG, 0))))))))))
+#define SZ_RES HX_MAX(hexocp_wt_step_SZ_RES, HX_MAX(hexocp_wt_ocp_step_SZ_RES, HX_MAX(hexocp_wo_step_SZ_RES, HX_MAX(hexocp_slope_SZ_RES, HX_MAX(hexocp_ik_SZ_RES, HX_MAX(hexocp_fk_SZ_RES, HX_MAX(hexocp_domain_SZ_RES, HX_MAX(hexocp_attitude_ocp_SZ_RES, HX_MAX(hexocp_attitude_eval_SZ_RES, HX_MAX(hexocp_attitude_coeffs_SZ_RES, 0))))))))))
+#define SZ_IW HX_MAX(hexocp_wt_step_SZ_IW, HX_MAX(hexocp_wt_ocp_step_SZ_IW, HX_MAX(hexocp_wo_step_SZ_IW, HX_MAX(hexocp_slope_SZ_IW, HX_MAX(hexocp_ik_SZ_IW, HX_MAX(hexocp_fk_SZ_IW, HX_MAX(hexocp_domain_SZ_IW, HX_MAX(hexocp_attitude_ocp_SZ_IW, HX_MAX(hexocp_attitude_eval_SZ_IW, HX_MAX(hexocp_attitude_coeffs_SZ_IW, 0))))))))))
+#define SZ_W HX_MAX(hexocp_wt_step_SZ_W, HX_MAX(hexocp_wt_ocp_step_SZ_W, HX_MAX(hexocp_wo_step_SZ_W, HX_MAX(hexocp_slope_SZ_W, HX_MAX(hexocp_ik_SZ_W, HX_MAX(hexocp_fk_SZ_W, HX_MAX(hexocp_domain_SZ_W, HX_MAX(hexocp_attitude_ocp_SZ_W, HX_MAX(hexocp_attitude_eval_SZ_W, HX_MAX(hexocp_attitude_coeffs_SZ_W, 0))))))))))
 static const casadi_real *arg[SZ_ARG + 1];
 static casadi_real *res[SZ_RES + 1];
 static casadi_int iw[SZ_IW + 1]; /* + 1: never an array of length 0 */
@@ -51,10 +51,10 @@ static int status_ok(const casadi_real *x, int n, long mask) {
 /* the WT controller in closed loop: rigid ground, perfect position tracking */
 #define WT_TICKS 11000
 static int wt_trace(int ticks) {
-  static const casadi_real memory0[256] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., -0.3700302545, -0.233250300913, -0.386733600857, 0.31923844619, 0.303813417156, 0.393636514402, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.};
+  static const casadi_real memory0[258] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., -0.3700302545, -0.233250300913, -0.386733600857, 0.31923844619, 0.303813417156, 0.393636514402, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.};
   static const casadi_real sensors0[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.};
   static const casadi_real parameters[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001};
-  static casadi_real memory[256], memory_next[256], sensors[45];
+  static casadi_real memory[258], memory_next[258], sensors[45];
   static casadi_real J_target[18], status[1];
   int k, j = 0, mem, rc;
   memcpy(memory, memory0, sizeof memory);
@@ -68,7 +68,7 @@ static int wt_trace(int ticks) {
     res[1] = J_target;
     res[2] = status;
     rc = hexocp_wt_step(arg, res, iw, w, mem);
-    if (rc != 0 || !all_finite(memory_next, 256) || !all_finite(J_target, 18)) {
+    if (rc != 0 || !all_finite(memory_next, 258) || !all_finite(J_target, 18)) {
       fprintf(stderr, "tick %d: hexocp_wt_step failed\n", k);
       hexocp_wt_step_release(mem);
       return 1;
@@ -161,6 +161,47 @@ static int attitude_plan(void) {
 
 static int nominal_calls(void) {
   int mem, rc;
+  static const casadi_real hexocp_attitude_ocp_in0[3] = {0., 0.019621599667, -0.0207279250988}; /* tau_ini [rad ([yaw, pitch, roll])] */
+  static const casadi_real hexocp_attitude_ocp_in1[3] = {0.0273277009649, -0.0469653992338, 0.0206965095656}; /* vtau_ini [rad/s] */
+  static const casadi_real hexocp_attitude_ocp_in2[3] = {-0.0503024666086, -0.163658914598, 0.0642000269712}; /* atau_ini [rad/s^2] */
+  static const casadi_real hexocp_attitude_ocp_in3[3] = {-0.299105949895, 0.303697764527, -0.141687191289}; /* tau_dir [rad ([yaw, pitch, roll])] */
+  static const casadi_real hexocp_attitude_ocp_in4[18] = {-0.0331480666285, 0.19868105066, 0.105164627401, 0.00657296288515, 0.184412864224, -0.0233431014751, -0.00167589614873, 0.190973891464, 0.0818828728408, -0.0309062384063, 0.21412281905, 0.00584342608256, -0.00554975836687, 0.233679857144, 0.0830210494781, 0.0365013803869, 0.203420116375, 0.0518527571637}; /* J [m, m, rad] */
+  static const casadi_real hexocp_attitude_ocp_in5[6] = {1., 0., 1., 0., 1., 0.}; /* support [-] */
+  static const casadi_real hexocp_attitude_ocp_in6[3] = {0.0877744409836, -0.00172142008909, 0.}; /* v_world [m/s] */
+  static const casadi_real hexocp_attitude_ocp_in7[1] = {0.676783202441}; /* T_r [s] */
+  static const casadi_real hexocp_attitude_ocp_in8[3] = {0., 0.019621599667, -0.0207279250988}; /* warm [rad ([yaw, pitch, roll])] */
+  static casadi_real hexocp_attitude_ocp_out0[3]; /* tau_end [rad ([yaw, pitch, roll])] */
+  static casadi_real hexocp_attitude_ocp_out1[1]; /* T_r_out [s] */
+  static casadi_real hexocp_attitude_ocp_out2[1]; /* status [-] */
+  static casadi_real hexocp_attitude_ocp_out3[1]; /* iterations [-] */
+  arg[0] = hexocp_attitude_ocp_in0;
+  arg[1] = hexocp_attitude_ocp_in1;
+  arg[2] = hexocp_attitude_ocp_in2;
+  arg[3] = hexocp_attitude_ocp_in3;
+  arg[4] = hexocp_attitude_ocp_in4;
+  arg[5] = hexocp_attitude_ocp_in5;
+  arg[6] = hexocp_attitude_ocp_in6;
+  arg[7] = hexocp_attitude_ocp_in7;
+  arg[8] = hexocp_attitude_ocp_in8;
+  res[0] = hexocp_attitude_ocp_out0;
+  res[1] = hexocp_attitude_ocp_out1;
+  res[2] = hexocp_attitude_ocp_out2;
+  res[3] = hexocp_attitude_ocp_out3;
+  hexocp_attitude_ocp_incref();
+  mem = hexocp_attitude_ocp_checkout();
+  rc = hexocp_attitude_ocp(arg, res, iw, w, mem);
+  hexocp_attitude_ocp_release(mem);
+  hexocp_attitude_ocp_decref();
+  if (rc != 0) return 1;
+  if (!all_finite(hexocp_attitude_ocp_out0, 3)) return 1;
+  if (!all_finite(hexocp_attitude_ocp_out1, 1)) return 1;
+  if (!all_finite(hexocp_attitude_ocp_out2, 1)) return 1;
+  if (!all_finite(hexocp_attitude_ocp_out3, 1)) return 1;
+  if (!status_ok(hexocp_attitude_ocp_out2, 1, -1L)) {
+    fprintf(stderr, "hexocp_attitude_ocp: bad status %g\n", hexocp_attitude_ocp_out2[0]);
+    return 1;
+  }
+  printf("hexocp_attitude_ocp: ok\n");
   static const casadi_real hexocp_domain_in0[3] = {0., 0.02, -0.01}; /* tau_ini [rad ([yaw, pitch, roll])] */
   static const casadi_real hexocp_domain_in1[18] = {0., 0.225, 0., 0., 0.225, 0., 0., 0.225, 0., 0., 0.225, 0., 0., 0.225, 0., 0., 0.225, 0.}; /* J [m, m, rad] */
   static const casadi_real hexocp_domain_in2[6] = {1., 0., 1., 0., 1., 0.}; /* support [-] */
@@ -214,10 +255,10 @@ static int nominal_calls(void) {
     return 1;
   }
   printf("hexocp_slope: ok\n");
-  static const casadi_real hexocp_wo_step_in0[256] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
+  static const casadi_real hexocp_wo_step_in0[258] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
   static const casadi_real hexocp_wo_step_in1[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* sensors [SI (see fields)] */
   static const casadi_real hexocp_wo_step_in2[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001}; /* parameters [SI (see fields)] */
-  static casadi_real hexocp_wo_step_out0[256]; /* memory_next [SI (see fields)] */
+  static casadi_real hexocp_wo_step_out0[258]; /* memory_next [SI (see fields)] */
   static casadi_real hexocp_wo_step_out1[18]; /* J_target [m, m, rad] */
   static casadi_real hexocp_wo_step_out2[1]; /* status [-] */
   arg[0] = hexocp_wo_step_in0;
@@ -232,7 +273,7 @@ static int nominal_calls(void) {
   hexocp_wo_step_release(mem);
   hexocp_wo_step_decref();
   if (rc != 0) return 1;
-  if (!all_finite(hexocp_wo_step_out0, 256)) return 1;
+  if (!all_finite(hexocp_wo_step_out0, 258)) return 1;
   if (!all_finite(hexocp_wo_step_out1, 18)) return 1;
   if (!all_finite(hexocp_wo_step_out2, 1)) return 1;
   if (!status_ok(hexocp_wo_step_out2, 1, 8447L)) {
@@ -240,6 +281,32 @@ static int nominal_calls(void) {
     return 1;
   }
   printf("hexocp_wo_step: ok\n");
+  static const casadi_real hexocp_wt_ocp_step_in0[258] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., -0.3700302545, -0.233250300913, -0.386733600857, 0.31923844619, 0.303813417156, 0.393636514402, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
+  static const casadi_real hexocp_wt_ocp_step_in1[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* sensors [SI (see fields)] */
+  static const casadi_real hexocp_wt_ocp_step_in2[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001}; /* parameters [SI (see fields)] */
+  static casadi_real hexocp_wt_ocp_step_out0[258]; /* memory_next [SI (see fields)] */
+  static casadi_real hexocp_wt_ocp_step_out1[18]; /* J_target [m, m, rad] */
+  static casadi_real hexocp_wt_ocp_step_out2[1]; /* status [-] */
+  arg[0] = hexocp_wt_ocp_step_in0;
+  arg[1] = hexocp_wt_ocp_step_in1;
+  arg[2] = hexocp_wt_ocp_step_in2;
+  res[0] = hexocp_wt_ocp_step_out0;
+  res[1] = hexocp_wt_ocp_step_out1;
+  res[2] = hexocp_wt_ocp_step_out2;
+  hexocp_wt_ocp_step_incref();
+  mem = hexocp_wt_ocp_step_checkout();
+  rc = hexocp_wt_ocp_step(arg, res, iw, w, mem);
+  hexocp_wt_ocp_step_release(mem);
+  hexocp_wt_ocp_step_decref();
+  if (rc != 0) return 1;
+  if (!all_finite(hexocp_wt_ocp_step_out0, 258)) return 1;
+  if (!all_finite(hexocp_wt_ocp_step_out1, 18)) return 1;
+  if (!all_finite(hexocp_wt_ocp_step_out2, 1)) return 1;
+  if (!status_ok(hexocp_wt_ocp_step_out2, 1, 8447L)) {
+    fprintf(stderr, "hexocp_wt_ocp_step: bad status %g\n", hexocp_wt_ocp_step_out2[0]);
+    return 1;
+  }
+  printf("hexocp_wt_ocp_step: ok\n");
   return 0;
 }
 

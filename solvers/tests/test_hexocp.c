@@ -12,10 +12,10 @@
 
 #define HX_MAX(a, b) ((a) > (b) ? (a) : (b))
 /* one static work area, large enough for every generated function (from the *_SZ_* macros) */
-#define SZ_ARG HX_MAX(hexocp_wt_step_SZ_ARG, HX_MAX(hexocp_wo_step_SZ_ARG, HX_MAX(hexocp_slope_SZ_ARG, HX_MAX(hexocp_ik_SZ_ARG, HX_MAX(hexocp_fk_SZ_ARG, HX_MAX(hexocp_domain_SZ_ARG, HX_MAX(hexocp_attitude_eval_SZ_ARG, HX_MAX(hexocp_attitude_coeffs_SZ_ARG, 0))))))))
-#define SZ_RES HX_MAX(hexocp_wt_step_SZ_RES, HX_MAX(hexocp_wo_step_SZ_RES, HX_MAX(hexocp_slope_SZ_RES, HX_MAX(hexocp_ik_SZ_RES, HX_MAX(hexocp_fk_SZ_RES, HX_MAX(hexocp_domain_SZ_RES, HX_MAX(hexocp_attitude_eval_SZ_RES, HX_MAX(hexocp_attitude_coeffs_SZ_RES, 0))))))))
-#define SZ_IW HX_MAX(hexocp_wt_step_SZ_IW, HX_MAX(hexocp_wo_step_SZ_IW, HX_MAX(hexocp_slope_SZ_IW, HX_MAX(hexocp_ik_SZ_IW, HX_MAX(hexocp_fk_SZ_IW, HX_MAX(hexocp_domain_SZ_IW, HX_MAX(hexocp_attitude_eval_SZ_IW, HX_MAX(hexocp_attitude_coeffs_SZ_IW, 0))))))))
-#define SZ_W HX_MAX(hexocp_wt_step_SZ_W, HX_MAX(hexocp_wo_step_SZ_W, HX_MAX(hexocp_slope_SZ_W, HX_MAX(hexocp_ik_SZ_W, HX_MAX(hexocp_fk_SZ_W, HX_MAX(hexocp_domain_SZ_W, HX_MAX(hexocp_attitude_eval_SZ_W, HX_MAX(hexocp_attitude_coeffs_SZ_W, 0))))))))
+#define SZ_ARG HX_MAX(hexocp_wt_step_SZ_ARG, HX_MAX(hexocp_wt_ocp_step_SZ_ARG, HX_MAX(hexocp_wo_step_SZ_ARG, HX_MAX(hexocp_slope_SZ_ARG, HX_MAX(hexocp_ik_SZ_ARG, HX_MAX(hexocp_fk_SZ_ARG, HX_MAX(hexocp_domain_SZ_ARG, HX_MAX(hexocp_attitude_ocp_SZ_ARG, HX_MAX(hexocp_attitude_eval_SZ_ARG, HX_MAX(hexocp_attitude_coeffs_SZ_ARG, 0))))))))))
+#define SZ_RES HX_MAX(hexocp_wt_step_SZ_RES, HX_MAX(hexocp_wt_ocp_step_SZ_RES, HX_MAX(hexocp_wo_step_SZ_RES, HX_MAX(hexocp_slope_SZ_RES, HX_MAX(hexocp_ik_SZ_RES, HX_MAX(hexocp_fk_SZ_RES, HX_MAX(hexocp_domain_SZ_RES, HX_MAX(hexocp_attitude_ocp_SZ_RES, HX_MAX(hexocp_attitude_eval_SZ_RES, HX_MAX(hexocp_attitude_coeffs_SZ_RES, 0))))))))))
+#define SZ_IW HX_MAX(hexocp_wt_step_SZ_IW, HX_MAX(hexocp_wt_ocp_step_SZ_IW, HX_MAX(hexocp_wo_step_SZ_IW, HX_MAX(hexocp_slope_SZ_IW, HX_MAX(hexocp_ik_SZ_IW, HX_MAX(hexocp_fk_SZ_IW, HX_MAX(hexocp_domain_SZ_IW, HX_MAX(hexocp_attitude_ocp_SZ_IW, HX_MAX(hexocp_attitude_eval_SZ_IW, HX_MAX(hexocp_attitude_coeffs_SZ_IW, 0))))))))))
+#define SZ_W HX_MAX(hexocp_wt_step_SZ_W, HX_MAX(hexocp_wt_ocp_step_SZ_W, HX_MAX(hexocp_wo_step_SZ_W, HX_MAX(hexocp_slope_SZ_W, HX_MAX(hexocp_ik_SZ_W, HX_MAX(hexocp_fk_SZ_W, HX_MAX(hexocp_domain_SZ_W, HX_MAX(hexocp_attitude_ocp_SZ_W, HX_MAX(hexocp_attitude_eval_SZ_W, HX_MAX(hexocp_attitude_coeffs_SZ_W, 0))))))))))
 static const casadi_real *arg[SZ_ARG + 1];
 static casadi_real *res[SZ_RES + 1];
 static casadi_int iw[SZ_IW + 1]; /* + 1: never an array of length 0 */
@@ -182,6 +182,63 @@ static int test_hexocp_attitude_eval(void) {
   return fails;
 }
 
+static int test_hexocp_attitude_ocp(void) {
+  static const casadi_real in0[3] = {0., 0.019621599667, -0.0207279250988}; /* tau_ini [rad ([yaw, pitch, roll])] */
+  static const casadi_real in1[3] = {0.0273277009649, -0.0469653992338, 0.0206965095656}; /* vtau_ini [rad/s] */
+  static const casadi_real in2[3] = {-0.0503024666086, -0.163658914598, 0.0642000269712}; /* atau_ini [rad/s^2] */
+  static const casadi_real in3[3] = {-0.299105949895, 0.303697764527, -0.141687191289}; /* tau_dir [rad ([yaw, pitch, roll])] */
+  static const casadi_real in4[18] = {-0.0331480666285, 0.19868105066, 0.105164627401, 0.00657296288515, 0.184412864224, -0.0233431014751, -0.00167589614873, 0.190973891464, 0.0818828728408, -0.0309062384063, 0.21412281905, 0.00584342608256, -0.00554975836687, 0.233679857144, 0.0830210494781, 0.0365013803869, 0.203420116375, 0.0518527571637}; /* J [m, m, rad] */
+  static const casadi_real in5[6] = {1., 0., 1., 0., 1., 0.}; /* support [-] */
+  static const casadi_real in6[3] = {0.0877744409836, -0.00172142008909, 0.}; /* v_world [m/s] */
+  static const casadi_real in7[1] = {0.676783202441}; /* T_r [s] */
+  static const casadi_real in8[3] = {0., 0.019621599667, -0.0207279250988}; /* warm [rad ([yaw, pitch, roll])] */
+  static casadi_real out0[3]; /* tau_end [rad ([yaw, pitch, roll])] */
+  static casadi_real out1[1]; /* T_r_out [s] */
+  static casadi_real out2[1]; /* status [-] */
+  static casadi_real out3[1]; /* iterations [-] */
+  int mem, rc, fails = 0;
+  fails += check_api("hexocp_attitude_ocp", hexocp_attitude_ocp_n_in(), hexocp_attitude_ocp_n_out(), 9, 4, hexocp_attitude_ocp_work);
+  fails += check_dense("hexocp_attitude_ocp", "tau_ini", hexocp_attitude_ocp_sparsity_in(0), 3, 1);
+  fails += check_dense("hexocp_attitude_ocp", "vtau_ini", hexocp_attitude_ocp_sparsity_in(1), 3, 1);
+  fails += check_dense("hexocp_attitude_ocp", "atau_ini", hexocp_attitude_ocp_sparsity_in(2), 3, 1);
+  fails += check_dense("hexocp_attitude_ocp", "tau_dir", hexocp_attitude_ocp_sparsity_in(3), 3, 1);
+  fails += check_dense("hexocp_attitude_ocp", "J", hexocp_attitude_ocp_sparsity_in(4), 18, 1);
+  fails += check_dense("hexocp_attitude_ocp", "support", hexocp_attitude_ocp_sparsity_in(5), 6, 1);
+  fails += check_dense("hexocp_attitude_ocp", "v_world", hexocp_attitude_ocp_sparsity_in(6), 3, 1);
+  fails += check_dense("hexocp_attitude_ocp", "T_r", hexocp_attitude_ocp_sparsity_in(7), 1, 1);
+  fails += check_dense("hexocp_attitude_ocp", "warm", hexocp_attitude_ocp_sparsity_in(8), 3, 1);
+  fails += check_dense("hexocp_attitude_ocp", "tau_end", hexocp_attitude_ocp_sparsity_out(0), 3, 1);
+  fails += check_dense("hexocp_attitude_ocp", "T_r_out", hexocp_attitude_ocp_sparsity_out(1), 1, 1);
+  fails += check_dense("hexocp_attitude_ocp", "status", hexocp_attitude_ocp_sparsity_out(2), 1, 1);
+  fails += check_dense("hexocp_attitude_ocp", "iterations", hexocp_attitude_ocp_sparsity_out(3), 1, 1);
+  if (fails) return fails;
+  arg[0] = in0;
+  arg[1] = in1;
+  arg[2] = in2;
+  arg[3] = in3;
+  arg[4] = in4;
+  arg[5] = in5;
+  arg[6] = in6;
+  arg[7] = in7;
+  arg[8] = in8;
+  res[0] = out0;
+  res[1] = out1;
+  res[2] = out2;
+  res[3] = out3;
+  hexocp_attitude_ocp_incref();
+  mem = hexocp_attitude_ocp_checkout();
+  rc = hexocp_attitude_ocp(arg, res, iw, w, mem);
+  hexocp_attitude_ocp_release(mem);
+  hexocp_attitude_ocp_decref();
+  if (rc != 0) return fail("hexocp_attitude_ocp", "returned non-zero");
+  if (!all_finite(out0, 3)) fails += fail("hexocp_attitude_ocp", "tau_end is not finite");
+  if (!all_finite(out1, 1)) fails += fail("hexocp_attitude_ocp", "T_r_out is not finite");
+  if (!all_finite(out2, 1)) fails += fail("hexocp_attitude_ocp", "status is not finite");
+  if (!all_finite(out3, 1)) fails += fail("hexocp_attitude_ocp", "iterations is not finite");
+  if (!status_ok(out2, 1, -1L)) fails += fail("hexocp_attitude_ocp", "status is not 0 on the nominal input");
+  return fails;
+}
+
 static int test_hexocp_domain(void) {
   static const casadi_real in0[3] = {0., 0.02, -0.01}; /* tau_ini [rad ([yaw, pitch, roll])] */
   static const casadi_real in1[18] = {0., 0.225, 0., 0., 0.225, 0., 0., 0.225, 0., 0., 0.225, 0., 0., 0.225, 0., 0., 0.225, 0.}; /* J [m, m, rad] */
@@ -327,18 +384,18 @@ static int test_hexocp_slope(void) {
 }
 
 static int test_hexocp_wo_step(void) {
-  static const casadi_real in0[256] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
+  static const casadi_real in0[258] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
   static const casadi_real in1[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* sensors [SI (see fields)] */
   static const casadi_real in2[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001}; /* parameters [SI (see fields)] */
-  static casadi_real out0[256]; /* memory_next [SI (see fields)] */
+  static casadi_real out0[258]; /* memory_next [SI (see fields)] */
   static casadi_real out1[18]; /* J_target [m, m, rad] */
   static casadi_real out2[1]; /* status [-] */
   int mem, rc, fails = 0;
   fails += check_api("hexocp_wo_step", hexocp_wo_step_n_in(), hexocp_wo_step_n_out(), 3, 3, hexocp_wo_step_work);
-  fails += check_dense("hexocp_wo_step", "memory", hexocp_wo_step_sparsity_in(0), 256, 1);
+  fails += check_dense("hexocp_wo_step", "memory", hexocp_wo_step_sparsity_in(0), 258, 1);
   fails += check_dense("hexocp_wo_step", "sensors", hexocp_wo_step_sparsity_in(1), 45, 1);
   fails += check_dense("hexocp_wo_step", "parameters", hexocp_wo_step_sparsity_in(2), 12, 1);
-  fails += check_dense("hexocp_wo_step", "memory_next", hexocp_wo_step_sparsity_out(0), 256, 1);
+  fails += check_dense("hexocp_wo_step", "memory_next", hexocp_wo_step_sparsity_out(0), 258, 1);
   fails += check_dense("hexocp_wo_step", "J_target", hexocp_wo_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wo_step", "status", hexocp_wo_step_sparsity_out(2), 1, 1);
   if (fails) return fails;
@@ -354,26 +411,61 @@ static int test_hexocp_wo_step(void) {
   hexocp_wo_step_release(mem);
   hexocp_wo_step_decref();
   if (rc != 0) return fail("hexocp_wo_step", "returned non-zero");
-  if (!all_finite(out0, 256)) fails += fail("hexocp_wo_step", "memory_next is not finite");
+  if (!all_finite(out0, 258)) fails += fail("hexocp_wo_step", "memory_next is not finite");
   if (!all_finite(out1, 18)) fails += fail("hexocp_wo_step", "J_target is not finite");
   if (!all_finite(out2, 1)) fails += fail("hexocp_wo_step", "status is not finite");
   if (!status_ok(out2, 1, 8447L)) fails += fail("hexocp_wo_step", "status is not 0 on the nominal input");
   return fails;
 }
 
-static int test_hexocp_wt_step(void) {
-  static const casadi_real in0[256] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., -0.3700302545, -0.233250300913, -0.386733600857, 0.31923844619, 0.303813417156, 0.393636514402, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
+static int test_hexocp_wt_ocp_step(void) {
+  static const casadi_real in0[258] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., -0.3700302545, -0.233250300913, -0.386733600857, 0.31923844619, 0.303813417156, 0.393636514402, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
   static const casadi_real in1[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* sensors [SI (see fields)] */
   static const casadi_real in2[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001}; /* parameters [SI (see fields)] */
-  static casadi_real out0[256]; /* memory_next [SI (see fields)] */
+  static casadi_real out0[258]; /* memory_next [SI (see fields)] */
+  static casadi_real out1[18]; /* J_target [m, m, rad] */
+  static casadi_real out2[1]; /* status [-] */
+  int mem, rc, fails = 0;
+  fails += check_api("hexocp_wt_ocp_step", hexocp_wt_ocp_step_n_in(), hexocp_wt_ocp_step_n_out(), 3, 3, hexocp_wt_ocp_step_work);
+  fails += check_dense("hexocp_wt_ocp_step", "memory", hexocp_wt_ocp_step_sparsity_in(0), 258, 1);
+  fails += check_dense("hexocp_wt_ocp_step", "sensors", hexocp_wt_ocp_step_sparsity_in(1), 45, 1);
+  fails += check_dense("hexocp_wt_ocp_step", "parameters", hexocp_wt_ocp_step_sparsity_in(2), 12, 1);
+  fails += check_dense("hexocp_wt_ocp_step", "memory_next", hexocp_wt_ocp_step_sparsity_out(0), 258, 1);
+  fails += check_dense("hexocp_wt_ocp_step", "J_target", hexocp_wt_ocp_step_sparsity_out(1), 18, 1);
+  fails += check_dense("hexocp_wt_ocp_step", "status", hexocp_wt_ocp_step_sparsity_out(2), 1, 1);
+  if (fails) return fails;
+  arg[0] = in0;
+  arg[1] = in1;
+  arg[2] = in2;
+  res[0] = out0;
+  res[1] = out1;
+  res[2] = out2;
+  hexocp_wt_ocp_step_incref();
+  mem = hexocp_wt_ocp_step_checkout();
+  rc = hexocp_wt_ocp_step(arg, res, iw, w, mem);
+  hexocp_wt_ocp_step_release(mem);
+  hexocp_wt_ocp_step_decref();
+  if (rc != 0) return fail("hexocp_wt_ocp_step", "returned non-zero");
+  if (!all_finite(out0, 258)) fails += fail("hexocp_wt_ocp_step", "memory_next is not finite");
+  if (!all_finite(out1, 18)) fails += fail("hexocp_wt_ocp_step", "J_target is not finite");
+  if (!all_finite(out2, 1)) fails += fail("hexocp_wt_ocp_step", "status is not finite");
+  if (!status_ok(out2, 1, 8447L)) fails += fail("hexocp_wt_ocp_step", "status is not 0 on the nominal input");
+  return fails;
+}
+
+static int test_hexocp_wt_step(void) {
+  static const casadi_real in0[258] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., -0.3700302545, -0.233250300913, -0.386733600857, 0.31923844619, 0.303813417156, 0.393636514402, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
+  static const casadi_real in1[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* sensors [SI (see fields)] */
+  static const casadi_real in2[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001}; /* parameters [SI (see fields)] */
+  static casadi_real out0[258]; /* memory_next [SI (see fields)] */
   static casadi_real out1[18]; /* J_target [m, m, rad] */
   static casadi_real out2[1]; /* status [-] */
   int mem, rc, fails = 0;
   fails += check_api("hexocp_wt_step", hexocp_wt_step_n_in(), hexocp_wt_step_n_out(), 3, 3, hexocp_wt_step_work);
-  fails += check_dense("hexocp_wt_step", "memory", hexocp_wt_step_sparsity_in(0), 256, 1);
+  fails += check_dense("hexocp_wt_step", "memory", hexocp_wt_step_sparsity_in(0), 258, 1);
   fails += check_dense("hexocp_wt_step", "sensors", hexocp_wt_step_sparsity_in(1), 45, 1);
   fails += check_dense("hexocp_wt_step", "parameters", hexocp_wt_step_sparsity_in(2), 12, 1);
-  fails += check_dense("hexocp_wt_step", "memory_next", hexocp_wt_step_sparsity_out(0), 256, 1);
+  fails += check_dense("hexocp_wt_step", "memory_next", hexocp_wt_step_sparsity_out(0), 258, 1);
   fails += check_dense("hexocp_wt_step", "J_target", hexocp_wt_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wt_step", "status", hexocp_wt_step_sparsity_out(2), 1, 1);
   if (fails) return fails;
@@ -389,7 +481,7 @@ static int test_hexocp_wt_step(void) {
   hexocp_wt_step_release(mem);
   hexocp_wt_step_decref();
   if (rc != 0) return fail("hexocp_wt_step", "returned non-zero");
-  if (!all_finite(out0, 256)) fails += fail("hexocp_wt_step", "memory_next is not finite");
+  if (!all_finite(out0, 258)) fails += fail("hexocp_wt_step", "memory_next is not finite");
   if (!all_finite(out1, 18)) fails += fail("hexocp_wt_step", "J_target is not finite");
   if (!all_finite(out2, 1)) fails += fail("hexocp_wt_step", "status is not finite");
   if (!status_ok(out2, 1, 8447L)) fails += fail("hexocp_wt_step", "status is not 0 on the nominal input");
@@ -402,11 +494,13 @@ static const struct {
 } TESTS[] = {
   {"hexocp_attitude_coeffs", test_hexocp_attitude_coeffs},
   {"hexocp_attitude_eval", test_hexocp_attitude_eval},
+  {"hexocp_attitude_ocp", test_hexocp_attitude_ocp},
   {"hexocp_domain", test_hexocp_domain},
   {"hexocp_fk", test_hexocp_fk},
   {"hexocp_ik", test_hexocp_ik},
   {"hexocp_slope", test_hexocp_slope},
   {"hexocp_wo_step", test_hexocp_wo_step},
+  {"hexocp_wt_ocp_step", test_hexocp_wt_ocp_step},
   {"hexocp_wt_step", test_hexocp_wt_step},
 };
 
