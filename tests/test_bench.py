@@ -69,3 +69,5 @@ def test_full_bench(capsys):
     assert main(["bench", "--repeat", "5"]) == 0
     out = capsys.readouterr().out
     assert all(s.name in out for s in codegen.available_specs())
+    # the attitude OCP per solve, on the closed-loop workload and on random cold starts
+    assert "workload 'closed-loop'" in out and "workload 'random'" in out
