@@ -22,7 +22,16 @@ from .attitude_ocp import (
     solve_offline,
     solve_online,
 )
-from .controller import ERROR_BITS, MEMORY, Controller, TickStatus, step_function, step_functions
+from .controller import (
+    ATTITUDE_MODES,
+    ATTITUDE_OCP_SPEC,
+    ERROR_BITS,
+    MEMORY,
+    Controller,
+    TickStatus,
+    step_function,
+    step_functions,
+)
 from .domain import (
     DomainResult,
     DomainStatus,
@@ -48,7 +57,7 @@ from .exceptions import (
 )
 from .force import ForceQP, ForceQPSpec, ForceSolution, ForceStatus
 from .gait import GaitSpec, gait_function, gait_state
-from .impedance import ImpedanceSpec, impedance_step
+from .impedance import ContactSearchSpec, ImpedanceSpec, impedance_step
 from .kinematics import IKStatus, fk_function, ik_function
 from .layout import PARAMETERS, SENSORS
 from .presets import WalkingParameters, load_preset, preset_names
@@ -64,6 +73,8 @@ from .virtual_model import VirtualModelSpec, virtual_model
 __version__ = "0.1.0"
 
 __all__ = [
+    "ATTITUDE_MODES",
+    "ATTITUDE_OCP_SPEC",
     "AttitudeOCPSpec",
     "OCPSolution",
     "OCPStatus",
@@ -89,6 +100,7 @@ __all__ = [
     "GaitSpec",
     "HexocpError",
     "IKStatus",
+    "ContactSearchSpec",
     "ImpedanceSpec",
     "InvalidInputError",
     "JointLimitError",

@@ -34,6 +34,27 @@ gives ``x_{k+1} = (D - dt k_g) / (D + dt K) x_k + ...``. It is stable for
 
 The state is 36 values, ``[x (18), v (18)]``, leg-major. A swing leg should be given a zero error:
 its correction then relaxes to zero with the time constant D/K.
+
+**Contact search** (:class:`ContactSearchSpec`, :func:`contact_search_step_expr`; used by WFT, see
+``hexocp.schemes``). A support foot whose measured normal force is below the contact force
+``F_c`` does not stand on the ground, so no force distribution can load it. It is lowered along
+-z of C, at ``v_s (F_c - F_n) / F_c`` (``v_s`` with no force, 0 at ``F_c``), and never raised:
+the extension ``s <= 0`` is kept for the rest of the support phase (WFT folds it into its plan at
+each cycle start), down to ``-max_extension``.
+It is a guarded move, not a spring, so it does not give the foot back when the load comes on
+(a spring ``K`` returns it to the plan once the force error is gone, and the body then drops onto
+the foot after all). Being monotone it cannot oscillate, on any ground: on a ground of stiffness
+``k_g``, with the force seen one tick after the command, it overshoots ``F_c`` by at most
+``v_s dt k_g`` (2 kN on a rigid 2e7 N/m at 0.1 m/s and 1 ms), and by as much again for every
+further tick of delay (the drive's position loop). Default gains, and why:
+
+* ``F_c = 500 N``: 16 times the force sensors' noise (30 N), so noise does not confirm a contact,
+  and 6 % of a tripod foot's share (8.2 kN), so the search makes contact without moving load: the
+  load transfer stays with the gait.
+* ``v_s = 0.1 m/s``: a foot that lands one foam plate (20 mm) short finds the ground in 0.2 s,
+  before the lifting tripod has given up half its load (0.5-0.8 s on the soft terrain); it uses a
+  third of the speed of the Jz cylinder at the foot (0.08 m/s x Kz = 0.32 m/s).
+* ``max_extension = 0.05 m``: the impedance's saturation.
 """
 
 from __future__ import annotations
@@ -67,6 +88,17 @@ IMPEDANCE_STATE = VectorLayout(
     (
         Field("correction", N_FOOT, "m", "foot position corrections x, body frame C, leg-major"),
         Field("velocity", N_FOOT, "m/s", "their rates v"),
+    ),
+)
+
+
+#: Parameters of the contact search (3 values).
+CONTACT_SEARCH_PARAMS = VectorLayout(
+    "contact_search_params",
+    (
+        Field("contact_force", 1, "N", "normal force F_c above which a support foot stands on the ground"),
+        Field("speed", 1, "m/s", "lowering speed v_s with no force"),
+        Field("max_extension", 1, "m", "largest extension (saturation)"),
     ),
 )
 
@@ -119,6 +151,56 @@ class ImpedanceSpec:
         e = np.asarray(force_error, dtype=float).reshape(N_LEGS, 3)
         with np.errstate(divide="ignore"):
             return (-e / np.asarray(self.stiffness)).reshape(-1)
+
+
+@dataclass(frozen=True)
+class ContactSearchSpec:
+    """Gains of the contact search of a support foot (module docstring, "Contact search").
+
+    Attributes:
+        contact_force: F_c [N] (> 0): a support foot measuring less normal force is lowered.
+        speed: v_s [m/s] (> 0): its lowering speed with no force (0 at F_c).
+        max_extension: saturation of the extension [m] (> 0).
+    """
+
+    contact_force: float = 500.0
+    speed: float = 0.1
+    max_extension: float = 0.05
+
+    def __post_init__(self):
+        for name in ("contact_force", "speed", "max_extension"):
+            v = float(getattr(self, name))
+            if not np.isfinite(v) or v <= 0:
+                raise InvalidInputError(f"{name}={getattr(self, name)!r} must be finite and > 0")
+            object.__setattr__(self, name, v)
+
+    def params(self) -> np.ndarray:
+        """The :data:`CONTACT_SEARCH_PARAMS` vector."""
+        return CONTACT_SEARCH_PARAMS.pack(contact_force=self.contact_force, speed=self.speed,
+                                          max_extension=self.max_extension)
+
+
+def contact_search_step_expr(extension, normal_force, support, dt, params):
+    """Symbolic step of the contact search: ``-> extension'`` (6) [m], ``<= 0``, along z of C.
+
+    ``s' = max(s - dt v_s min((F_c - F_n)^+ / F_c, 1), -max_extension)`` on a support leg
+    (``support > 0.5``), 0 on a swing leg. A non-finite force (or ``dt``) holds the extension.
+
+    Args:
+        extension: the extensions s (6) [m].
+        normal_force: the measured normal force F_n of each foot (6) [N].
+        support: support mask (6).
+        dt: sample time [s].
+        params: :data:`CONTACT_SEARCH_PARAMS` (3).
+    """
+    F_c, v_s, s_max = params[0], params[1], params[2]
+    rows = []
+    for i in range(N_LEGS):
+        ok = ca.logic_and(is_finite(ca.vertcat(normal_force[i], dt)), dt > 0)
+        deficit = ca.fmin(ca.fmax(F_c - normal_force[i], 0.0) / F_c, 1.0)
+        lowered = ca.fmax(extension[i] - ca.if_else(ok, dt * v_s * deficit, 0.0), -s_max)
+        rows.append(ca.if_else(support[i] > 0.5, lowered, 0.0))
+    return ca.vertcat(*rows)
 
 
 def impedance_step_expr(state, force_error, dt, params):
@@ -216,9 +298,12 @@ def initial_state() -> np.ndarray:
 
 
 __all__ = [
+    "CONTACT_SEARCH_PARAMS",
+    "ContactSearchSpec",
     "IMPEDANCE_PARAMS",
     "IMPEDANCE_STATE",
     "ImpedanceSpec",
+    "contact_search_step_expr",
     "impedance_step",
     "impedance_step_expr",
     "impedance_step_function",

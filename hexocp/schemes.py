@@ -8,7 +8,9 @@ ERRATA.md ("Names of the control schemes") fixes the names:
   minimum-energy distribution of refs. [16], [17]).
 * **WV** = WO + virtual model (ref. [29], Shi et al., Eqs. 2-16).
 * **WFV** = WF + WV.
-* **WFT** = WT + force distribution + foot impedance.
+* **WFT** = WT + force distribution + foot impedance, restricted to what the distribution can change
+  (the internal forces), plus a contact search, both folded into the WT plan at each cycle start
+  (section "WFT" below).
 
 :func:`make_controller` returns the plain :class:`~hexocp.controller.Controller` for WO and WT and a
 :class:`CorrectedController` for the other four.
@@ -20,7 +22,8 @@ the base scheme (WO for WF / WV / WFV, WT for WFT) in the body frame C; ``finish
 
     pre   = plan of the base scheme, then the measured geometry          (CasADi Function)
     QP    = ForceQP.step (OSQP; the call that matches the embedded C)    (WF schemes only)
-    post  = impedance (WF) + virtual model (WV) -> C_P + dC_P_F + dC_P_V
+    post  = impedance (WF; WFT: internal part + contact search) + virtual model (WV)
+            -> C_P + dC_P_F + dC_P_V
             -> finish, twice: uncorrected (memory of the base plan) and corrected (joint targets)
 
 **The base plan does not see the corrections.** ``plan`` anchors the support feet in W (Eq. 41)
@@ -32,7 +35,9 @@ sent are kept in the extra memory (``J_out``, :data:`SCHEME_MEMORY`), and the co
 rate-limits against them. The one exception is a leg that lifts off: its swing polynomial starts
 from ``J_out``, the foot where it really is, correction included. Its correction then drops to
 zero and the target does not jump. With zero corrections this is exactly the base scheme: the
-same memory and the same joints.
+same memory and the same joints. This holds for WF, WV and WFV, whose corrections are springs that
+relax back to the plan. WFT folds its corrections into the plan at each cycle start instead
+(section "WFT").
 
 **WF (force distribution + impedance).**
 
@@ -61,6 +66,56 @@ same memory and the same joints.
   correction, so a leg that touches down starts from a zero impedance state. The correction is
   ``dC_P_F = x``.
 
+**WFT (WT + force distribution + impedance).** WT plans the attitude; the force correction must
+not be a second, unplanned attitude controller. The force error on the support legs has two parts:
+
+* its *internal* part, the projection on the null space of the support legs' force and moment
+  balance (:meth:`_CorrectedTick.internal_part_expr`): load shared differently among the support
+  legs with the same net wrench on the body, which is exactly the freedom the distribution QP
+  chooses from (with ``w_n = w_t`` its optimum has no internal forces, unless a friction or
+  normal bound is active). On a tripod it is the three squeezes along the lines between the feet,
+  nearly horizontal.
+* the rest, the *net-wrench* part: the wrench that the support legs do not carry. It is the load of
+  legs outside the QP's support set (a swing foot that has met the ground early; a lifting foot
+  that still carries load after the support change) and the body's own acceleration. No
+  distribution over the support legs can change it (on a tripod the normal forces follow from
+  statics), so an impedance acting on it only moves the body: feet driven by 20-50 mm, and the
+  body tilted. Nor can the QP be given the measured load of the non-support feet as an external
+  wrench: a tripod then has no freedom left, its normal forces are fixed by statics, and the QP is
+  infeasible whenever one of them falls below ``f_min`` (284 fallbacks in the first 2.5 s).
+
+Measured (``soft``, Table 2, seed 0, 30 s): with the whole error, the support tripod was driven
+against the swing feet that had met the ground early, in the last second before each support
+change: 1.09 deg pitch and 1.29 deg roll there, against 0.08 / 0.15 deg for WT; and at the change
+against the lifting tripod. So in WFT:
+
+1. the impedance acts on the internal part of the error only (all three axes of C);
+2. a **contact search** (:func:`hexocp.impedance.contact_search_step_expr`) lowers a support foot
+   whose measured force along z of C is below the contact force (500 N), along -z of C, until it
+   is not, and keeps the extension. This is the one error of the net-wrench part that the feet
+   must answer: a foot that lands short (a lower or softer spot) carries nothing at the support
+   change, and the body rolls onto it as the old tripod lifts (WT, seed 0: 0.95 deg), before WT's
+   next cycle start. It does not move load between feet in contact: the gait's load transfer is
+   left alone;
+3. **the corrections are folded into the plan at each cycle start**: there ``memory.J_cmd`` is
+   taken from ``J_out`` for every leg (the corrected command), and the impedance and contact-search
+   states restart from zero. The correction is then part of the anchors (Eq. 41) from which WT
+   plans the cycle, and WT's adjustable domain and its joint-limit checks see the joints as
+   commanded. The command stays continuous (the plan starts at ``FK(J_out)`` and the state at
+   zero), and nothing is added twice. A correction that is still needed grows again, from the
+   folded one: the contact search is a guarded move over the whole support phase (its 0.05 m
+   stroke counts from each cycle start; the joint limits, which WT's domain and the safety layer
+   see, bound the total), and an internal error that the feet cannot remove (a biased force
+   sensor) moves them by about ``bias / K`` per cycle until the leg lifts off.
+
+The cycle start is the condition of ``hexocp.controller`` (T_r elapsed, or a support change, with
+finite IMU and joint sensors; not the first tick), evaluated in :meth:`_CorrectedTick.cycle_start_expr`.
+Folding alone (with the whole error) does not help: 1.10 / 0.24 / 1.37 / 0.36 deg against
+0.96 / 0.22 / 1.29 / 0.34 without (``soft``, Table 2, 3 seeds x 30 s; pitch max |TE|, std, roll
+max |TE|, std). With 1-3: WFT 0.264 / 0.066 / 0.621 / 0.136 deg, WT 0.271 / 0.067 / 0.896 /
+0.161, and WFT with the whole error 1.043 / 0.250 / 1.639 / 0.388 (``hexocp experiment table4``,
+5 seeds x 60 s; no falls, no joint-limit hits).
+
 **WV (virtual model, ref. [29]).** :func:`hexocp.virtual_model.virtual_model_expr` uses the
 attitude error ``tau_dir - tau`` (pitch and roll, from ``parameters.tau_dir`` and the IMU), the
 rates ``0 - vtau``, and the body height error ``H - H_meas``. The height ``H_meas`` is the distance
@@ -76,6 +131,8 @@ support legs only.
   w_n = w_t = 1, regularisation 1e-3; no acceleration or moment demand;
 * impedance (:class:`hexocp.impedance.ImpedanceSpec`): K = 1e5 N/m, D = 2e4 N s/m, M = 0 on every
   axis, saturation 0.05 m;
+* contact search (WFT, :class:`hexocp.impedance.ContactSearchSpec`): contact force 500 N, speed
+  0.1 m/s, stroke 0.05 m (the criteria are in ``hexocp.impedance``);
 * virtual model (:meth:`hexocp.virtual_model.VirtualModelSpec.from_inertia`): f_n = 3 Hz,
   zeta = 1 on the URDF inertia, k_leg = 5e5 N/m, saturation 0.05 m.
 
@@ -84,7 +141,7 @@ support legs only.
 FORCE_QP_FALLBACK and FORCE_NONFINITE. Either one means the WF part did not work as designed on
 that tick. PLANE_DEGENERATE is informational, like TARGET_SCALED. A tick that the safety layer
 holds (non-finite IMU or joints, unreachable foot) freezes all the memory (the base memory, the
-impedance and the QP warm start), and repeats the last command.
+impedance, the contact search and the QP warm start), and repeats the last command.
 
 Units: SI ([m], [s], [rad], [N]); 18-vectors are leg-major; angles ``[yaw, pitch, roll]``.
 """
@@ -103,7 +160,13 @@ from .controller import BASE_SCHEMES, ERROR_BITS, MEMORY, Controller, TickStatus
 from .exceptions import InvalidInputError
 from .force import FORCE_QP_MEMORY, ForceQP, ForceQPSpec, ForceSolverSettings, ForceStatus
 from .gait import GaitSpec
-from .impedance import IMPEDANCE_STATE, ImpedanceSpec, impedance_step_expr
+from .impedance import (
+    IMPEDANCE_STATE,
+    ContactSearchSpec,
+    ImpedanceSpec,
+    contact_search_step_expr,
+    impedance_step_expr,
+)
 from .layout import PARAMETERS, SENSORS, Field, VectorLayout
 from .rotations import rot_zyx
 from .virtual_model import VirtualModelSpec, virtual_model_expr
@@ -136,7 +199,7 @@ class SchemeStatus(IntFlag):
 #: Status bits that mean a corrected tick is not ok.
 SCHEME_ERROR_BITS = int(ERROR_BITS | SchemeStatus.FORCE_QP_FALLBACK | SchemeStatus.FORCE_NONFINITE)
 
-#: Extra memory of a :class:`CorrectedController`, next to the base scheme's MEMORY (148 values).
+#: Extra memory of a :class:`CorrectedController`, next to the base scheme's MEMORY (154 values).
 SCHEME_MEMORY = VectorLayout(
     "scheme_memory",
     (
@@ -147,6 +210,7 @@ SCHEME_MEMORY = VectorLayout(
         Field("forces_desired", N_FOOT, "N", "last desired foot forces of the QP, body frame C"),
         Field("normal", 3, "-", "last good support-plane normal, heading frame W"),
         Field("height", 1, "m", "last measured body height above the support plane"),
+        Field("contact_search", N_LEGS, "m", "WFT: contact-search extension of each support foot, z of C (<= 0)"),
         Field("force_qp_forces", N_FOOT, "N", "force QP memory: last feasible forces, heading frame W"),
         Field("force_qp_duals", FORCE_QP_MEMORY.size - N_FOOT, "-", "force QP memory: OSQP duals"),
     ),
@@ -204,6 +268,8 @@ class SchemeSpec:
         force_qp: :class:`~hexocp.force.ForceQPSpec` of the distribution QP.
         solver: :class:`~hexocp.force.ForceSolverSettings` of OSQP.
         impedance: :class:`~hexocp.impedance.ImpedanceSpec` of the foot admittance.
+        contact_search: :class:`~hexocp.impedance.ContactSearchSpec` of the contact search
+            (WFT only: base WT with the force correction; module docstring, "WFT").
         virtual_model: :class:`~hexocp.virtual_model.VirtualModelSpec`; ``None`` gives
             ``VirtualModelSpec.from_inertia(robot)`` (3 Hz, critically damped) in
             :func:`make_controller`.
@@ -217,6 +283,7 @@ class SchemeSpec:
     force_qp: ForceQPSpec = field(default_factory=ForceQPSpec)
     solver: ForceSolverSettings = field(default_factory=ForceSolverSettings)
     impedance: ImpedanceSpec = field(default_factory=ImpedanceSpec)
+    contact_search: ContactSearchSpec = field(default_factory=ContactSearchSpec)
     virtual_model: VirtualModelSpec | None = None
     regulate_height: bool = True
     gait: GaitSpec = field(default_factory=GaitSpec)
@@ -228,6 +295,7 @@ class SchemeSpec:
             ("force_qp", ForceQPSpec),
             ("solver", ForceSolverSettings),
             ("impedance", ImpedanceSpec),
+            ("contact_search", ContactSearchSpec),
             ("gait", GaitSpec),
         ):
             if not isinstance(getattr(self, name), cls):
@@ -254,6 +322,12 @@ class SchemeSpec:
         """The scheme name (``"WFT"``, ...)."""
         key = (self.base, self.force_correction, self.virtual_model_correction)
         return next(n for n, v in _COMPOSITION.items() if v == key)
+
+    @property
+    def wt_force_correction(self) -> bool:
+        """True for WFT: the base plan (WT) regulates the attitude, and the force correction is the
+        internal-force impedance with the contact search, folded into the plan at each cycle start."""
+        return self.base == "WT" and self.force_correction
 
     @property
     def corrected(self) -> bool:
@@ -309,20 +383,40 @@ class _CorrectedTick:
         self.spec = spec
         self.fns = fns
         self.imp_params = ca.DM(spec.impedance.params())
+        self.search_params = ca.DM(spec.contact_search.params())
         self.vm_params = ca.DM(spec.virtual_model.params())
         self.com = ca.DM(np.asarray(robot.com, dtype=float))
         self.J_nominal = ca.DM(robot.J_nominal.reshape(-1))
 
     # -- SX pieces ------------------------------------------------------------------------------
-    def substitute_expr(self, mem, extra, par):
-        """MEMORY for ``plan``: ``J_cmd`` of the legs that swing at this tick from ``J_out`` (docstring)."""
+    def cycle_start_expr(self, mem, sens, par):
+        """True when ``plan`` starts a new adjustment cycle at this tick, other than the first one.
+
+        The condition of ``hexocp.controller`` (step 2): the cycle has run for T_r, or the support
+        set changes at this tick, and the IMU and joint sensors are finite.
+        """
+        par_s, _ = _sanitised_params(par)
+        dt = PARAMETERS.get(par_s, "dt")
+        t_new = MEMORY.get(mem, "t") + dt
+        g = gait.gait_expr(self.spec.gait, t_new, PARAMETERS.get(par_s, "T"), PARAMETERS.get(par_s, "lam"))
+        changed = _any(ca.fabs(g["support"] - MEMORY.get(mem, "cycle_support")) > 0.5)
+        elapsed = MEMORY.get(mem, "t_r") + dt > MEMORY.get(mem, "T_r") + 1e-9
+        started = MEMORY.get(mem, "initialized") > 0.5
+        sens_ok = kinematics.is_finite(ca.vertcat(*[SENSORS.get(sens, n) for n in ("tau", "vtau", "atau", "J")]))
+        return ca.logic_and(ca.logic_and(started, sens_ok), ca.logic_or(changed, elapsed))
+
+    def substitute_expr(self, mem, extra, sens, par):
+        """MEMORY for ``plan``: ``J_cmd`` from ``J_out`` for the legs that swing at this tick, and for
+        every leg at a WFT cycle start (module docstring)."""
         par_s, _ = _sanitised_params(par)
         t_new = MEMORY.get(mem, "t") + PARAMETERS.get(par_s, "dt")
         g = gait.gait_expr(self.spec.gait, t_new, PARAMETERS.get(par_s, "T"), PARAMETERS.get(par_s, "lam"))
         J_cmd, J_out = MEMORY.get(mem, "J_cmd"), SCHEME_MEMORY.get(extra, "J_out")
-        rows = [
-            ca.if_else(g["support"][i] < 0.5, J_out[3 * i : 3 * i + 3], J_cmd[3 * i : 3 * i + 3]) for i in range(N_LEGS)
-        ]
+        use_out = [g["support"][i] < 0.5 for i in range(N_LEGS)]
+        if self.spec.wt_force_correction:
+            start = self.cycle_start_expr(mem, sens, par)
+            use_out = [ca.logic_or(u, start) for u in use_out]
+        rows = [ca.if_else(use_out[i], J_out[3 * i : 3 * i + 3], J_cmd[3 * i : 3 * i + 3]) for i in range(N_LEGS)]
         return _replace(mem, MEMORY, "J_cmd", ca.vertcat(*rows))
 
     def geometry_expr(self, mp, extra, sens):
@@ -343,8 +437,25 @@ class _CorrectedTick:
         height = ca.if_else(plane_ok, -ca.dot(n, centroid), 0.0)
         return _flat(feet_C), ca.vec(R), _flat(feet_W), sup, normal, R @ self.com, height, plane_ok
 
-    def corrections_expr(self, mp, sens, par, extra, feet_C, R_flat, height, plane_ok, forces_W, qp_ok):
-        """``(dC_P_F, dC_P_V, impedance state', F_des in C, status bits)`` (module docstring)."""
+    def internal_part_expr(self, err, feet_C, s18):
+        """The internal part of a force error (18, C): its projection on the null space of the support
+        legs' force and moment balance ``A = [[I ...], [(p_i - c)x ...]]`` (about the CoM ``c``).
+
+        ``err - A^T (A A^T + eps I)^-1 A err``, with ``eps = 1e-6`` (in N^2, m^2 N^2: nothing next to
+        ``A A^T`` for three feet or more, and a zero projection without support legs). Swing legs
+        (``s18 = 0``) have zero columns and get zero.
+        """
+        blocks = []
+        for i in range(N_LEGS):
+            r = feet_C[3 * i : 3 * i + 3] - self.com
+            cross = ca.vertcat(ca.horzcat(0, -r[2], r[1]), ca.horzcat(r[2], 0, -r[0]), ca.horzcat(-r[1], r[0], 0))
+            blocks.append(s18[3 * i] * ca.vertcat(ca.SX.eye(3), cross))
+        A = ca.horzcat(*blocks)
+        w = ca.solve(A @ A.T + 1e-6 * ca.SX.eye(6), A @ err)
+        return s18 * (err - A.T @ w)
+
+    def corrections_expr(self, mp, sens, par, extra, feet_C, R_flat, height, plane_ok, forces_W, qp_ok, cycle_start):
+        """``(dC_P_F, dC_P_V, impedance state', contact search', F_des in C, status bits)`` (module docstring)."""
         spec = self.spec
         par_s, _ = _sanitised_params(par)
         dt = PARAMETERS.get(par_s, "dt")
@@ -357,11 +468,23 @@ class _CorrectedTick:
         F_safe = ca.vertcat(*[ca.if_else(fin[k], F_meas[k], 0.0) for k in range(N_FOOT)])
         if spec.force_correction:
             use = ca.if_else(qp_ok > 0.5, 1, 0) * s18 * ca.vertcat(*[ca.if_else(fin[k], 1, 0) for k in range(N_FOOT)])
-            state_new, _, _ = impedance_step_expr(extra[_IMP], use * (F_des - F_safe), dt, self.imp_params)
+            err, state, search = use * (F_des - F_safe), extra[_IMP], SCHEME_MEMORY.get(extra, "contact_search")
+            if spec.wt_force_correction:  # WFT: internal forces only; restart from the folded plan at a cycle start
+                err = self.internal_part_expr(err, feet_C, s18)
+                state = ca.if_else(cycle_start, ca.DM.zeros(IMPEDANCE_STATE.size), state)
+                search = ca.if_else(cycle_start, ca.DM.zeros(N_LEGS), search)
+            state_new, _, _ = impedance_step_expr(state, err, dt, self.imp_params)
             state_new = ca.vertcat(s18 * state_new[:N_FOOT], s18 * state_new[N_FOOT:])  # swing legs: zero state
             dC_F = state_new[:N_FOOT]
+            if spec.wt_force_correction:
+                F_n = ca.vertcat(*[ca.if_else(fin[3 * i + 2], F_meas[3 * i + 2], ca.inf) for i in range(N_LEGS)])
+                search = contact_search_step_expr(search, F_n, sup, dt, self.search_params)
+                dC_F = dC_F + ca.vertcat(*[ca.vertcat(0, 0, search[i]) for i in range(N_LEGS)])
+            else:
+                search = ca.DM.zeros(N_LEGS)
         else:  # WV: no force distribution, the impedance state stays zero
             state_new, dC_F = ca.DM.zeros(IMPEDANCE_STATE.size), ca.DM.zeros(N_FOOT)
+            search = ca.DM.zeros(N_LEGS)
 
         if spec.virtual_model_correction:
             tau, vtau = SENSORS.get(sens, "tau"), SENSORS.get(sens, "vtau")
@@ -380,7 +503,7 @@ class _CorrectedTick:
             bits = bits + _bit(qp_ok < 0.5, SchemeStatus.FORCE_QP_FALLBACK)
         if spec.force_correction or (spec.virtual_model_correction and spec.regulate_height):
             bits = bits + _bit(ca.logic_not(plane_ok), SchemeStatus.PLANE_DEGENERATE)
-        return dC_F, dC_V, state_new, F_des, bits
+        return dC_F, dC_V, state_new, search, F_des, bits
 
     def merge_expr(
         self,
@@ -392,6 +515,7 @@ class _CorrectedTick:
         J_c,
         st_c,
         state_new,
+        search,
         dC_V,
         F_des,
         normal,
@@ -421,8 +545,9 @@ class _CorrectedTick:
             "forces_desired": F_des,
             "normal": normal,
             "height": ca.if_else(plane_ok, height, SCHEME_MEMORY.get(extra, "height")),
+            "contact_search": search,
         }
-        new = ca.vertcat(*[values[f.name] for f in SCHEME_MEMORY.fields[:7]], qp_mem_new)
+        new = ca.vertcat(*[values[f.name] for f in SCHEME_MEMORY.fields[: len(values)]], qp_mem_new)
         held_extra = _replace(extra, SCHEME_MEMORY, "J_out", J)
         return mem_out, ca.if_else(hold, held_extra, new), J, status
 
@@ -442,23 +567,24 @@ class _CorrectedTick:
         M, E, S, P = MEMORY.size, SCHEME_MEMORY.size, SENSORS.size, PARAMETERS.size
         n = self.spec.name.lower()
         return {
-            "subst": self._sx(f"{n}_substitute", self.substitute_expr, M, E, P),
+            "subst": self._sx(f"{n}_substitute", self.substitute_expr, M, E, S, P),
             "geom": self._sx(f"{n}_geometry", self._geometry_packed, M, E, S),
         }
 
     def _pre(self, mem, extra, sens, par):
         pc = self._pieces
-        mp, C_P, st = self.fns.plan(pc["subst"](mem, extra, par), sens, par)
+        mp, C_P, st = self.fns.plan(pc["subst"](mem, extra, sens, par), sens, par)
         qp_in, geo = pc["geom"](mp, extra, sens)
         return [mp, C_P, st, qp_in, geo]
 
     def _post(self, mem, extra, sens, par, mp, C_P, st, geo, qp_out):
         g = {f.name: GEOMETRY.get(geo, f.name) for f in GEOMETRY.fields}
         forces, qp_ok, qp_mem = QP_OUT.get(qp_out, "forces"), QP_OUT.get(qp_out, "ok"), QP_OUT.get(qp_out, "memory")
-        dC_F, dC_V, state_new, F_des, bits = self.corrections_expr(
-            mp, sens, par, extra, g["feet_C"], g["R"], g["height"], g["plane_ok"], forces, qp_ok
+        start = self.cycle_start_expr(mem, sens, par) if self.spec.wt_force_correction else 0
+        dC_F, dC_V, state_new, search, F_des, bits = self.corrections_expr(
+            mp, sens, par, extra, g["feet_C"], g["R"], g["height"], g["plane_ok"], forces, qp_ok, start
         )
-        mem_b, _, st_b = self.fns.finish(mp, C_P, st, self.substitute_expr(mem, extra, par), sens, par)
+        mem_b, _, st_b = self.fns.finish(mp, C_P, st, self.substitute_expr(mem, extra, sens, par), sens, par)
         mem_c = _replace(mem, MEMORY, "J_cmd", SCHEME_MEMORY.get(extra, "J_out"))
         _, J_c, st_c = self.fns.finish(mp, C_P + dC_F + dC_V, st, mem_c, sens, par)
         return self.merge_expr(
@@ -470,6 +596,7 @@ class _CorrectedTick:
             J_c,
             st_c,
             state_new,
+            search,
             dC_V,
             F_des,
             g["normal"],

@@ -1,12 +1,15 @@
-"""Foot admittance: step response, sign, zero input, implicit-Euler formula, stability at 1 ms."""
+"""Foot admittance: step response, sign, zero input, implicit-Euler formula, stability at 1 ms; contact search."""
 
+import casadi as ca
 import numpy as np
 import pytest
 
 from hexocp import InvalidInputError
 from hexocp.impedance import (
     IMPEDANCE_STATE,
+    ContactSearchSpec,
     ImpedanceSpec,
+    contact_search_step_expr,
     impedance_step,
     impedance_step_function,
     initial_state,
@@ -132,3 +135,48 @@ def test_symbolic_step_holds_state_on_bad_input():
         assert float(valid) == 0.0
         np.testing.assert_array_equal(np.asarray(s1).ravel(), state)
         np.testing.assert_array_equal(np.asarray(corr).ravel(), state[:18])
+
+
+def _search_function():
+    s, F, sup, dt, p = (ca.SX.sym(n, k) for n, k in (("s", 6), ("F", 6), ("sup", 6), ("dt", 1), ("p", 3)))
+    f = ca.Function("search", [s, F, sup, dt, p], [contact_search_step_expr(s, F, sup, dt, p)])
+    return lambda *a: np.asarray(f(*a)).ravel()
+
+
+def test_contact_search_speed_law_saturation_and_swing_legs():
+    """s' = max(s - dt v_s min((F_c - F)^+ / F_c, 1), -max): full speed without force (or pulled), half speed at
+    F_c / 2, none at or above F_c; a swing leg's extension is 0; non-finite F or dt <= 0 hold the extension."""
+    spec = ContactSearchSpec()
+    step = _search_function()
+    F_c, v = spec.contact_force, spec.speed
+    s0 = np.array([0.0, -0.01, -0.02, -0.0495, -0.03, -0.01])
+    F = np.array([0.0, 0.5 * F_c, F_c, -100.0, 5e3, 0.0])
+    sup = np.array([1, 1, 1, 1, 1, 0.0])
+    out = step(s0, F, sup, DT, spec.params())
+    np.testing.assert_allclose(out, [-v * DT, -0.01 - 0.5 * v * DT, -0.02, -0.0495 - v * DT, -0.03, 0.0], atol=1e-15)
+    out = step(np.full(6, -0.04995), np.zeros(6), np.ones(6), DT, spec.params())
+    np.testing.assert_allclose(out, -spec.max_extension, atol=1e-15)  # saturated at the stroke
+    for dt, F in ((0.0, np.zeros(6)), (DT, np.full(6, np.nan)), (DT, np.full(6, np.inf))):
+        np.testing.assert_array_equal(step(s0, F, np.ones(6), dt, spec.params()), s0)
+    with pytest.raises(InvalidInputError, match="contact_force"):
+        ContactSearchSpec(contact_force=0.0)
+    with pytest.raises(InvalidInputError, match="speed"):
+        ContactSearchSpec(speed=np.nan)
+
+
+@pytest.mark.parametrize("k_g", [3e5, 2e7])  # foam, rigid floor [N/m]
+def test_contact_search_finds_the_ground_and_stops(k_g):
+    """A foot 20 mm above a ground spring, its force seen one tick after the command: it is lowered, never raised, and
+    stops with F_c <= F <= F_c + v_s dt k_g (the overshoot bound of impedance.py), within 0.3 s."""
+    spec = ContactSearchSpec()
+    step = _search_function()
+    gap, s, F, history = 0.02, np.zeros(6), np.zeros(6), []
+    for _ in range(400):
+        s_new = step(s, F, np.ones(6), DT, spec.params())
+        assert np.all(s_new <= s)
+        s = s_new
+        F = k_g * np.maximum(-s - gap, 0.0)  # measured at the end of the tick, used at the next one
+        history.append(F[0])
+    assert np.all(F <= spec.contact_force + spec.speed * DT * k_g + 1e-9)
+    assert np.all(F >= spec.contact_force * (1 - 0.05))  # within 5 % of F_c (it slows down near it)
+    assert np.argmax(np.array(history) > 0.9 * spec.contact_force) < 300

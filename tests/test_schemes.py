@@ -207,7 +207,12 @@ def test_every_scheme_stands_and_walks(robot, scheme):
     assert np.all(log["corr_F"][swing] == 0.0) and np.all(log["corr_V"][swing] == 0.0)
     state = log["state"].reshape(-1, 2, 6, 3)
     assert np.all(state[:, 0][swing] == 0.0) and np.all(state[:, 1][swing] == 0.0)
-    if ctl.spec.force_correction:
+    if ctl.spec.wt_force_correction:
+        # WFT: the perturbation is the same on every foot, a net wrench that no distribution over the
+        # support legs can change (it has no internal part): no impedance correction, no contact search
+        assert np.max(np.abs(log["corr_F"])) < 1e-9
+        assert np.all(ctl.extra[SCHEME_MEMORY.slice("contact_search")] == 0.0)
+    elif ctl.spec.force_correction:
         # a leg that touches down starts from a zero state: one implicit-Euler step of e = -perturbation,
         # x = -dt e / (D + dt K) (impedance.py, M = 0), for legs 1, 3, 5 at the touchdown tick
         x_td = log["corr_F"][TOUCHDOWN][[0, 2, 4]]
@@ -510,7 +515,7 @@ def test_wv_closed_loop_statics_on_the_kinematic_world(robot):
 
 
 def test_wft_lands_on_the_slope_like_wt(robot, capsys):
-    """10 deg slope, level body: WFT's first touchdown lands on the plane like WT's (1 mm); WF's (WO plan) does not."""
+    """10 deg slope, level body: WFT's first touchdown lands where WT's does; WF's (WO plan) does not."""
     dist, feet = {}, {}
     for scheme in ("WT", "WFT", "WF"):
         log, _, beta = walk(robot, scheme, 1510, slope_deg=10.0)
@@ -525,15 +530,125 @@ def test_wft_lands_on_the_slope_like_wt(robot, capsys):
             {s: np.round(1e3 * d, 3).tolist() for s, d in dist.items()},
         )
     assert np.max(np.abs(dist["WT"])) < 1e-3
-    assert np.max(np.abs(dist["WFT"])) < 1e-3
-    assert np.max(np.abs(feet["WFT"] - feet["WT"])) < 1e-3
-    # WFT's small offset is the WF correction of the support tripod: it stood 1.5 s (7.5 D/K) with e = -p, so
-    # its feet moved by p/K in C, and the body moved by -p/K relative to the ground. A landing planned from
-    # the body then lies (p_z cos(beta) - p_x sin(beta))/K below the slope (p_y is along the slope's contour).
-    p = PERTURBATION[0]
-    expected = -(p[2] * np.cos(beta) - p[0] * np.sin(beta)) / K * (1 - np.exp(-7.5))
-    np.testing.assert_allclose(dist["WFT"] - dist["WT"], expected, atol=2e-5)
+    # The force error -p is the same on every foot: a net wrench, with no internal part, so WFT's impedance
+    # (internal forces only) does not move the feet, and WFT lands exactly where WT does. An impedance on the
+    # whole error would have moved the support tripod by p/K in C (WF), and the landing by
+    # (p_z cos(beta) - p_x sin(beta))/K (1 - exp(-7.5)) = 0.37 mm.
+    assert np.max(np.abs(feet["WFT"] - feet["WT"])) < 1e-8
     assert dist["WF"][0] < -5e-3  # the front foot lands early, inside the slope (paper Fig. 6)
+
+
+def _standing(robot, scheme, T_r, dt=0.01):
+    """A controller that stands on six legs (the tripod starts after 100 s), with a coarse tick."""
+    params = WalkingParameters(
+        S_x=0.0, S_y=0.0, S_theta=0.0, T=10.0, lam=0.5, h=0.0, H=1.3, tau_dir=(0.0, 0.0, 0.0), T_r=T_r, dt=dt
+    )
+    return make_controller(robot, params, scheme, SchemeSpec.of(scheme, gait=GaitSpec.tripod(start_delay=100.0)))
+
+
+def _squeeze_and_net(robot, squeeze=400.0, net=(0.0, 0.0, -300.0)):
+    """Measured - desired forces (6, 3): legs 1 and 4 push toward each other along the line between them
+    with ``squeeze`` [N] (an internal force: no net force, no moment), and every foot adds ``net`` [N]
+    (a net force, with no internal part). Returns (dF, dF_internal)."""
+    P = robot.fk(robot.J_nominal)
+    u = (P[3] - P[0]) / np.linalg.norm(P[3] - P[0])  # from foot 1 to foot 4
+    internal = np.zeros((6, 3))
+    internal[0], internal[3] = squeeze * u, -squeeze * u  # the ground pushes foot 1 toward 4 and 4 toward 1
+    return internal + np.asarray(net), internal
+
+
+def test_wft_impedance_acts_on_the_internal_forces_only(robot):
+    """Standing, constant sensors, measured = desired + dF with dF an internal squeeze of feet 1 and 4 plus
+    a net force on every foot. WF answers the whole error (x -> dF/K); WFT only its internal part
+    (x -> dF_internal/K: feet 1 and 4 yield along the squeeze by 4 mm, the others do not move).
+    Implicit Euler, M = 0: ``x_n = (dF/K)(1 - r^n)``, ``r = D / (D + dt K)``; 300 ticks of 10 ms, and T_r = 4 s,
+    so no cycle start after the first tick."""
+    dF, internal = _squeeze_and_net(robot)
+    n, dt = 300, 0.01
+    r = D / (D + dt * K)
+    for scheme, expected in (("WF", dF), ("WFT", internal)):
+        ctl = _standing(robot, scheme, T_r=4.0, dt=dt)
+        for _ in range(n):
+            sensors = pack(J=robot.J_nominal)
+            desired, sup = dry_run(ctl, sensors)
+            assert sup.all()
+            sensors[SENSORS.slice("foot_force")] = (desired + dF).ravel()
+            J = ctl.step(sensors)
+            assert ctl.ok, status_names(ctl.status)
+        x = ctl.corrections["force"]
+        np.testing.assert_allclose(x, expected / K * (1 - r**n), rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(robot.fk(J) - robot.fk(robot.J_nominal), x, atol=1e-12)
+    assert np.max(np.abs(x[[1, 2, 4, 5]])) < 1e-9 and np.linalg.norm(x[0]) > 3.9e-3
+
+
+def test_wft_folds_the_corrections_into_the_plan_at_a_cycle_start(robot):
+    """Standing WFT with the internal squeeze of feet 1 and 4 and T_r = 1 s (cycle starts every 100 ticks).
+
+    At a cycle start the command is anchored at the corrected command and the impedance restarts from zero:
+    the memory's J_cmd becomes the last command sent, the correction state is one implicit-Euler step from
+    zero, and the command moves on by exactly that step. Anchoring at the uncorrected command would drop
+    the correction (a 4 mm jump back); folding it without the restart would add it twice (4 mm forward).
+    """
+    dF, internal = _squeeze_and_net(robot)
+    dt = 0.01
+    ctl = _standing(robot, "WFT", T_r=1.0, dt=dt)
+    starts, J_prev, x_prev, total = 0, None, None, np.zeros((6, 3))
+    for _ in range(350):
+        sensors = pack(J=robot.J_nominal)
+        desired, _ = dry_run(ctl, sensors)
+        sensors[SENSORS.slice("foot_force")] = (desired + dF).ravel()
+        J = ctl.step(sensors)
+        assert ctl.ok, status_names(ctl.status)
+        x = ctl.corrections["force"]
+        if J_prev is not None and ctl.memory[MEMORY.slice("t_r")][0] == 0.0:  # a cycle start
+            starts += 1
+            assert np.linalg.norm(x_prev[0]) > 3.5e-3  # a correction of about 4 mm was there
+            step = dt * internal / (D + dt * K)  # one step of -e_internal from a zero state
+            np.testing.assert_allclose(x, step, rtol=1e-9, atol=1e-10)  # 1e-10: the projection's 1e-6 regularisation
+            np.testing.assert_allclose(ctl.memory[MEMORY.slice("J_cmd")], J_prev.ravel(), atol=1e-12)
+            np.testing.assert_allclose(robot.fk(J) - robot.fk(J_prev), step, atol=1e-10)
+            total += x_prev
+        J_prev, x_prev = J.copy(), x.copy()
+    assert starts == 3
+    # the folded corrections accumulate in the plan: the command is the stance + every folded correction
+    np.testing.assert_allclose(robot.fk(J) - robot.fk(robot.J_nominal), total + x, atol=1e-9)
+
+
+def test_wft_contact_search_lowers_a_support_foot_without_contact(robot):
+    """Standing WFT; foot 2 measures no force (it does not touch the ground), the others their desired forces.
+
+    Foot 2 is lowered along -z of C at v_s = 0.1 m/s (ContactSearchSpec) while it measures less than
+    F_c = 500 N: at half of F_c at v_s / 2, and not at all above F_c, and never raised (the extension
+    is kept). WF has no contact search (its impedance answers the whole error instead).
+    """
+    dt, v_s, F_c = 0.01, 0.1, 500.0
+    ctl = _standing(robot, "WFT", T_r=4.0, dt=dt)
+    search = SCHEME_MEMORY.slice("contact_search")
+    measured = []
+    for k in range(60):
+        sensors = pack(J=robot.J_nominal)
+        desired, _ = dry_run(ctl, sensors)
+        F = desired.copy()
+        F[1] = 0.0 if k < 20 else [0.0, 0.0, 0.5 * F_c] if k < 40 else [0.0, 0.0, 2.0 * F_c]
+        sensors[SENSORS.slice("foot_force")] = F.ravel()
+        J = ctl.step(sensors)
+        assert ctl.ok, status_names(ctl.status)
+        measured.append(ctl.extra[search].copy())
+    s = np.array(measured)
+    expected = -dt * v_s * np.minimum(np.arange(1, 61), 20) - dt * v_s / 2 * np.clip(np.arange(1, 61) - 20, 0, 20)
+    np.testing.assert_allclose(s[:, 1], expected, atol=1e-12)  # 20 mm, then 10 mm more, then held at -30 mm
+    assert np.all(s[:, [0, 2, 3, 4, 5]] == 0.0)
+    # the extension is in the command: foot 2 is 30 mm lower in C than the stance, plus its impedance correction
+    x = ctl.corrections["force"]
+    low = robot.fk(J)[1] - robot.fk(robot.J_nominal)[1]
+    np.testing.assert_allclose(low, x[1] + [0.0, 0.0, -0.03], atol=1e-12)
+    wf = _standing(robot, "WF", T_r=4.0, dt=dt)
+    sensors = pack(J=robot.J_nominal)
+    desired, _ = dry_run(wf, sensors)
+    desired[1] = 0.0
+    sensors[SENSORS.slice("foot_force")] = desired.ravel()
+    wf.step(sensors)
+    assert np.all(wf.extra[search] == 0.0)
 
 
 # ---------------------------------------------------------------------------------------------
