@@ -370,20 +370,30 @@ class _Tick:
             out[MEMORY.slice(name)] = value
         return out
 
-    def _stage1(self, s: _Symbols):
-        """The cycle-start quantities shared by the paper's Stage 1 and the OCP (WT)."""
-        robot = self.robot
-        mem, sens = s.mem, s.sens
+    def _cycle_base(self, s: _Symbols) -> dict:
+        """What every cycle start reads: sanitised parameters, the gait at ``t + dt``, the joints
+        it anchors from (measured on the first tick, else the last command) and ``tau_ini``."""
+        mem = s.mem
         par, _ = _sanitised_params(s.par)
         dt, T_r = PARAMETERS.get(par, "dt"), PARAMETERS.get(par, "T_r")
         t_new = MEMORY.get(mem, "t") + dt
         g = self._gait(t_new, par)
-        sup = g["support"]
         first = MEMORY.get(mem, "initialized") < 0.5
-        J_meas = SENSORS.get(sens, "J")
-        J_ref = ca.if_else(first, J_meas, MEMORY.get(mem, "J_cmd"))
+        J_meas = SENSORS.get(s.sens, "J")
         tau = MEMORY.get(mem, "tau_estimate")
-        tau_ini = ca.vertcat(0, tau[1], tau[2])
+        return {
+            "par": par, "dt": dt, "T_r": T_r, "t_new": t_new, "g": g, "sup": g["support"], "first": first,
+            "J_meas": J_meas, "J_ref": ca.if_else(first, J_meas, MEMORY.get(mem, "J_cmd")), "tau": tau,
+            "tau_ini": ca.vertcat(0, tau[1], tau[2]),
+        }
+
+    def _stage1(self, s: _Symbols, base: dict | None = None):
+        """The cycle-start quantities shared by the paper's Stage 1 and the OCP (WT)."""
+        robot = self.robot
+        mem = s.mem
+        b = self._cycle_base(s) if base is None else base
+        par, dt, T_r, t_new, g, sup = b["par"], b["dt"], b["T_r"], b["t_new"], b["g"], b["sup"]
+        first, J_meas, J_ref, tau, tau_ini = b["first"], b["J_meas"], b["J_ref"], b["tau"], b["tau_ini"]
         vx, vy, _ = self._twist(par, t_new)
         feet_meas = _flat(support.anchor_expr(kinematics.fk_expr(robot, _legs(J_meas)), tau_ini, ca.DM.zeros(3)))
         slope_new, slope_status = terrain.slope_expr(feet_meas, sup, 0.0)
@@ -412,24 +422,17 @@ class _Tick:
     def cycle_start(self, s: _Symbols):
         """Memory at the start of a new adjustment cycle (module docstring, step 2)."""
         robot = self.robot
-        mem, sens = s.mem, s.sens
-        par, tr_bad = _sanitised_params(s.par)
-        dt, T_r = PARAMETERS.get(par, "dt"), PARAMETERS.get(par, "T_r")
-        t_new = MEMORY.get(mem, "t") + dt
-        g = self._gait(t_new, par)
-        sup = g["support"]
-        first = MEMORY.get(mem, "initialized") < 0.5
-        J_meas = SENSORS.get(sens, "J")
-        J_ref = ca.if_else(first, J_meas, MEMORY.get(mem, "J_cmd"))
+        mem = s.mem
+        base = self._cycle_base(s)
+        par, dt, T_r, sup, first = base["par"], base["dt"], base["T_r"], base["sup"], base["first"]
+        J_ref, tau, tau_ini = base["J_ref"], base["tau"], base["tau_ini"]
         C_P0 = kinematics.fk_expr(robot, _legs(J_ref))
-        tau = MEMORY.get(mem, "tau_estimate")
         vtau, atau = MEMORY.get(mem, "vtau_estimate"), MEMORY.get(mem, "atau_estimate")
-        tau_ini = ca.vertcat(0, tau[1], tau[2])
         yaw0 = tau[0]
         anchors = _flat(support.anchor_expr(C_P0, tau_ini, ca.DM.zeros(3)))
         status = 0
         if self.scheme == "WT":
-            st = self._stage1(s)
+            st = self._stage1(s, base)
             slope, v_check, goal = st["slope"], st["v_check"], st["goal"]
             status = status + _bit(st["slope_status"] != 0, TickStatus.SLOPE_DEGENERATE)
             dmin, dmax, d_status = self.domain_fn(tau_ini, J_ref, sup, v_check, T_r)
