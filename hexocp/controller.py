@@ -5,7 +5,9 @@ swing) and WT (the paper's method):
 
 1. gait (``hexocp.gait``): support mask and swing times at the new gait clock ``t + dt``;
 2. a new **adjustment cycle** starts when the previous one has run for T_r, when the support set
-   changes (a lift-off or a touchdown), and on the first tick. At a cycle start
+   changes (a lift-off or a touchdown), and on the first tick; WT also starts one, of
+   ``min(T_r, REPLAN_T_R)``, when the attitude drifts from its plan by more than REPLAN_RESIDUAL
+   (the plan then starts from the commanded rates, not the measured ones). At a cycle start
    (:func:`cycle_start_expr`, computed only on those ticks through a CasADi ``Switch``):
 
    * the world frame W is laid at the body: yaw 0 along the heading, ``tau_ini = [0, pitch, roll]``
@@ -23,7 +25,10 @@ swing) and WT (the paper's method):
 
 3. every tick: the planned attitude (Eqs. 4-6), the body displacement (Eqs. 39-40), the support
    feet (Eq. 42), the swing feet (Eq. 38), then the **correction hook** (see below), then the
-   inverse kinematics (Eq. 2, corrected) and the safety layer.
+   inverse kinematics (Eq. 2, corrected) and the safety layer. Swing feet touch down through
+   three hexocp rules (constants below): an early-touchdown hold at TOUCHDOWN_FORCE, a downward
+   search of a held foot that lost its contact (TOUCHDOWN_RELEASE_FORCE, SEARCH_SPEED), and for
+   WT a search below the planned touchdown point over the end of the swing (SEARCH_DEPTH).
 
 **Correction hook.** The tick is split into :func:`plan_function` (memory, sensors, parameters ->
 memory', feet targets C_P[18], status) and :func:`finish_function` (memory', C_P[18] + dC_P[18],
@@ -83,6 +88,44 @@ RATE_FILTER_TIME = 0.1
 #: (Measured on ``soft``, 20 s, seed 0: thresholds of 0.4, 2 and 4 kN; 4 kN gave the smallest
 #: errors for both WO and WT.)
 TOUCHDOWN_FORCE = 4000.0
+#: Foot force [N] below which a held swing foot (see TOUCHDOWN_FORCE) counts as having lost its
+#: contact, for example when its planned x, y carried it off the edge of a plate: it then searches
+#: downwards again at SEARCH_SPEED until it carries this force. Without it a foot held on a plate
+#: edge walked off the edge and ended its swing in the air, up to 60 mm above the ground (seed 4 of
+#: ``soft``: the body rolled 1.6 deg onto it after the tripod exchange, under WO and WT alike).
+TOUCHDOWN_RELEASE_FORCE = 1000.0
+#: Depth below its planned touchdown point to which a swing foot keeps searching for the ground [m],
+#: over the last SEARCH_FRACTION of its swing (a smoothstep added to the planned height, so the
+#: foot still arrives with zero vertical speed). The planned touchdown lies on the support plane
+#: (WT) or at the stance height in the body frame (WO); over plates of 0.02 m the ground under a
+#: foot can be up to three plates (0.06 m) lower than that plane. A foot that meets the ground
+#: before is held there by the early-touchdown rule, so on even ground nothing changes but the
+#: moment of contact. Without it a foot that ended its swing above the ground left its tripod on
+#: two feet at the exchange (seed 0 of ``soft``: 1.0 deg of roll in 0.4 s). WT only: it is part of
+#: WT's terrain-adapted swing (Stage 2). WO keeps the paper's body-frame swing, with no terrain
+#: adaptation: with the search, WO no longer showed the early landing of Fig. 6 on ``slope``
+#: (pitch max |TE| 1.9 -> 0.8 deg), which is what WO is there to show.
+SEARCH_DEPTH = 0.06
+#: Fraction of the swing time over which the search of SEARCH_DEPTH is added [-].
+SEARCH_FRACTION = 0.25
+#: Peak speed of that added descent [m/s]: a shorter swing searches less deep (search_depth).
+SEARCH_PEAK_SPEED = 0.1
+#: Downward speed of a held foot that lost its contact [m/s] (0.1 mm per 1 ms tick).
+SEARCH_SPEED = 0.1
+#: WT: an adjustment cycle also starts early when the attitude drifts away from its plan: when the
+#: filtered residual ``tau_IMU - tau_plan`` (memory ``tau_bias``, ATTITUDE_FILTER_TIME) of pitch or
+#: roll exceeds this bound [rad], once the cycle has run REPLAN_MIN_TIME. The paper replans every
+#: T_r only, so a tilt that the terrain causes inside a cycle (a tripod sinking into the foam as it
+#: takes the load after an exchange, up to 0.65 deg within 0.5 s) waits up to T_r for its
+#: correction; replanning from the IMU state (Eqs. 7-8) at once corrects it within the same
+#: adjustment time. The bound is about 7 times the filtered residual's noise with the simulated IMU.
+REPLAN_RESIDUAL = float(np.radians(0.05))
+#: Shortest adjustment cycle that a drift may cut short [s].
+REPLAN_MIN_TIME = 0.1
+#: Adjustment time of a cycle that a drift started [s] (T_r if that is shorter): the correction
+#: of a drift is small, and Eq. (8)'s polynomial over the full T_r = 1.1 s of Table 2 starts so
+#: slowly (10 u^3) that it removes under 1 % of the error before the next drift restart.
+REPLAN_T_R = 0.4
 #: Base schemes of this module; the force / virtual-model schemes are built on them.
 BASE_SCHEMES = ("WO", "WT")
 #: Stage 1 of WT: ``"paper"`` (domain, Eq. 18 clamp, safe target) or ``"ocp"`` (hexocp.attitude_ocp).
@@ -169,6 +212,19 @@ def _any(x):
     for k in range(1, x.numel()):
         out = ca.logic_or(out, x[k])
     return out
+
+
+def search_depth(t3):
+    """Depth [m] that a WT swing of duration ``t3`` [s] searches below its planned touchdown:
+    SEARCH_DEPTH, less for a swing so short that its smoothstep (peak speed 1.5 depth / duration)
+    would descend faster than SEARCH_PEAK_SPEED (0.06 m for Table 2's 5 s swing)."""
+    return ca.fmin(SEARCH_DEPTH, SEARCH_PEAK_SPEED * SEARCH_FRACTION * t3 / 1.5)
+
+
+def _search_ramp(t_swing, t3):
+    """0 -> 1 smoothstep over the last SEARCH_FRACTION of a swing of duration ``t3`` [-]."""
+    u = ca.fmin(ca.fmax((t_swing - (1 - SEARCH_FRACTION) * t3) / (SEARCH_FRACTION * t3), 0.0), 1.0)
+    return u * u * (3 - 2 * u)
 
 
 def _wrap(angle):
@@ -312,7 +368,9 @@ class _Tick:
         return ca.if_else(self.sensors_ok(sens), new, old)
 
     # -- the cycle-start condition ------------------------------------------------------------
-    def cycle_flag(self, s: _Symbols):
+    def _cycle_reasons(self, s: _Symbols):
+        """(scheduled, drift): a scheduled cycle start (first tick, support change, T_r elapsed),
+        and for WT a drift away from the plan (REPLAN_RESIDUAL) after REPLAN_MIN_TIME."""
         par, _ = _sanitised_params(s.par)
         t_new = MEMORY.get(s.mem, "t") + PARAMETERS.get(par, "dt")
         g = self._gait(t_new, par)
@@ -320,8 +378,16 @@ class _Tick:
         t_r_next = MEMORY.get(s.mem, "t_r") + PARAMETERS.get(par, "dt")
         elapsed = t_r_next > MEMORY.get(s.mem, "T_r") + 1e-9
         first = MEMORY.get(s.mem, "initialized") < 0.5
-        start = ca.logic_or(first, ca.logic_or(changed, elapsed))
-        return ca.logic_and(start, self.sensors_ok(s.sens))
+        scheduled = ca.logic_or(first, ca.logic_or(changed, elapsed))
+        if self.scheme != "WT":
+            return scheduled, ca.SX(0)
+        bias = MEMORY.get(s.mem, "tau_bias")
+        drift = ca.fmax(ca.fabs(bias[1]), ca.fabs(bias[2])) > REPLAN_RESIDUAL
+        return scheduled, ca.logic_and(drift, t_r_next >= REPLAN_MIN_TIME)
+
+    def cycle_flag(self, s: _Symbols):
+        scheduled, drift = self._cycle_reasons(s)
+        return ca.logic_and(ca.logic_or(scheduled, drift), self.sensors_ok(s.sens))
 
     # -- the cycle start (Stage 1 and swing planning) -----------------------------------------
     def ocp_inputs(self, s: _Symbols):
@@ -381,10 +447,18 @@ class _Tick:
         first = MEMORY.get(mem, "initialized") < 0.5
         J_meas = SENSORS.get(s.sens, "J")
         tau = MEMORY.get(mem, "tau_estimate")
+        # a drift restart keeps the commanded motion's rates (the plan's, without the residual):
+        # the estimated rates would make the new plan carry on with the drift it is to correct
+        scheduled, _ = self._cycle_reasons(s)
+        rates = {}
+        for name in ("vtau", "atau"):
+            est = MEMORY.get(mem, f"{name}_estimate")
+            rates[name] = ca.if_else(scheduled, est, est - MEMORY.get(mem, f"{name}_bias"))
+        T_r = ca.if_else(scheduled, T_r, ca.fmin(T_r, REPLAN_T_R))
         return {
             "par": par, "dt": dt, "T_r": T_r, "t_new": t_new, "g": g, "sup": g["support"], "first": first,
             "J_meas": J_meas, "J_ref": ca.if_else(first, J_meas, MEMORY.get(mem, "J_cmd")), "tau": tau,
-            "tau_ini": ca.vertcat(0, tau[1], tau[2]),
+            "tau_ini": ca.vertcat(0, tau[1], tau[2]), "vtau": rates["vtau"], "atau": rates["atau"],
         }
 
     def _stage1(self, s: _Symbols, base: dict | None = None):
@@ -413,7 +487,7 @@ class _Tick:
         yaw_goal = ca.if_else(steering, 0.0, _wrap(tau_dir[0] - tau[0]))
         return {
             "first": first, "J_ref": J_ref, "sup": sup, "tau_ini": tau_ini, "yaw0": tau[0], "T_r": T_r,
-            "vtau": MEMORY.get(mem, "vtau_estimate"), "atau": MEMORY.get(mem, "atau_estimate"),
+            "vtau": b["vtau"], "atau": b["atau"],
             "slope": slope, "slope_status": slope_status,
             "v_check": v_world * ca.fmin(1.0, t_event / T_r),
             "goal": ca.vertcat(yaw_goal, tau_dir[1], tau_dir[2]),
@@ -427,7 +501,7 @@ class _Tick:
         par, dt, T_r, sup, first = base["par"], base["dt"], base["T_r"], base["sup"], base["first"]
         J_ref, tau, tau_ini = base["J_ref"], base["tau"], base["tau_ini"]
         C_P0 = kinematics.fk_expr(robot, _legs(J_ref))
-        vtau, atau = MEMORY.get(mem, "vtau_estimate"), MEMORY.get(mem, "atau_estimate")
+        vtau, atau = base["vtau"], base["atau"]
         yaw0 = tau[0]
         anchors = _flat(support.anchor_expr(C_P0, tau_ini, ca.DM.zeros(3)))
         status = 0
@@ -488,8 +562,8 @@ class _Tick:
             "held_z": MEMORY.get(mem, "held_z"),
             "ocp_status": 0,
             "ocp_iterations": 0,
-            "vtau_estimate": MEMORY.get(mem, "vtau_estimate"),
-            "atau_estimate": MEMORY.get(mem, "atau_estimate"),
+            "vtau_estimate": vtau,  # the rates this cycle's plan starts from (Stage 1 "ocp" reads them)
+            "atau_estimate": atau,
             "vtau_bias": ca.DM.zeros(3),
             "atau_bias": ca.DM.zeros(3),
         }
@@ -518,16 +592,20 @@ class _Tick:
         # height in its slope frame S is held) and keeps its planned x, y until its touchdown
         force = _legs(SENSORS.get(sens, "foot_force"))
         held_prev, z_prev = MEMORY.get(mem, "held"), MEMORY.get(mem, "held_z")
+        t3 = MEMORY.get(mem, "t3")
         rows, held, held_z = [], [], []
         for i in range(N_LEGS):
-            p_i, _, _ = swing.eval_expr(coeffs_sw[:, 3 * i : 3 * i + 3], MEMORY.get(mem, "t3"), g["t_swing"][i])
+            p_i, _, _ = swing.eval_expr(coeffs_sw[:, 3 * i : 3 * i + 3], t3, g["t_swing"][i])
+            if self.scheme == "WT":  # the slope-frame swing searches below its plane (SEARCH_DEPTH)
+                p_i = ca.vertcat(p_i[0], p_i[1], p_i[2] - search_depth(t3) * _search_ramp(g["t_swing"][i], t3))
             f_i = force[i, :].T
             f_norm = ca.if_else(kinematics.is_finite(f_i), ca.norm_2(f_i), 0.0)
             swinging = sup[i] < 0.5
-            descending = g["t_swing"][i] >= 0.5 * MEMORY.get(mem, "t3")
+            descending = g["t_swing"][i] >= 0.5 * t3
             touch = ca.logic_and(ca.logic_and(swinging, descending), f_norm > TOUCHDOWN_FORCE)
             held_i = ca.logic_and(swinging, ca.logic_or(held_prev[i] > 0.5, touch))
-            z_i = ca.if_else(held_prev[i] > 0.5, z_prev[i], p_i[2])
+            lost = ca.if_else(f_norm < TOUCHDOWN_RELEASE_FORCE, SEARCH_SPEED * dt, 0.0)
+            z_i = ca.if_else(held_prev[i] > 0.5, z_prev[i] - lost, p_i[2])
             p_i = ca.vertcat(p_i[0], p_i[1], ca.if_else(held_i, ca.fmax(z_i, p_i[2]), p_i[2]))
             C_sw_i = swing.to_body_expr(p_i, tau_f, slopes_sw[i, :].T, self.scheme).T
             rows.append(ca.if_else(sup[i] > 0.5, C_sup[i, :], C_sw_i))

@@ -5,7 +5,7 @@ import pytest
 from kinematic_world import KinematicWorld
 
 from hexocp.attitude import eval_expr
-from hexocp.controller import ERROR_BITS, MEMORY, Controller, TickStatus
+from hexocp.controller import ERROR_BITS, MEMORY, SEARCH_DEPTH, Controller, TickStatus
 from hexocp.layout import PARAMETERS, SENSORS
 from hexocp.presets import load_preset
 from hexocp.rotations import rotation_matrix
@@ -104,7 +104,11 @@ def test_three_cycle_walk_wt(robot, slope_deg):
 
 
 def test_slope_landing_wt_on_plane_wo_off(robot, capsys):
-    """10 deg slope, level body: WT's swing lands on the slope plane, WO's at the body-frame height (Fig. 6)."""
+    """10 deg slope, level body: WT's swing lands on the slope plane, WO's at the body-frame height (Fig. 6).
+
+    This world reports no foot force, so WT's swing does not stop at the plane: it searches on
+    to SEARCH_DEPTH below it, along the plane's normal (tests/test_controller_touchdown.py stops it).
+    """
     out = {}
     for scheme in ("WT", "WO"):
         log, _, beta = walk(robot, scheme, 10.0, 5_100)
@@ -113,7 +117,7 @@ def test_slope_landing_wt_on_plane_wo_off(robot, capsys):
     with capsys.disabled():
         print("\nfirst touchdown distance from the 10 deg slope plane [mm], legs 1, 3, 5:")
         print("  WT", np.round(1e3 * out["WT"], 3), " WO", np.round(1e3 * out["WO"], 1))
-    assert np.max(np.abs(out["WT"])) < 1e-3
+    assert np.max(np.abs(out["WT"] + SEARCH_DEPTH)) < 1e-3
     # WO lands inside the slope at the front leg (early landing) and above it at the rear leg
     assert out["WO"][0] < -0.2 and out["WO"][1] > 0.15
 

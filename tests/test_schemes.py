@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from kinematic_world import KinematicWorld, kabsch
 
-from hexocp.controller import MEMORY, Controller, TickStatus
+from hexocp.controller import MEMORY, Controller, TickStatus, search_depth
 from hexocp.exceptions import InvalidInputError
 from hexocp.force import ForceQPSpec, ForceStatus
 from hexocp.gait import GaitSpec, gait_state
@@ -529,7 +529,9 @@ def test_wft_lands_on_the_slope_like_wt(robot, capsys):
             "\ntouchdown distance from the 10 deg plane [mm], legs 1, 3, 5:",
             {s: np.round(1e3 * d, 3).tolist() for s, d in dist.items()},
         )
-    assert np.max(np.abs(dist["WT"])) < 1e-3
+    # this world reports no swing force: WT's swing searches on below the plane, along its normal
+    t3 = (1 - FAST.lam) * FAST.T
+    assert np.max(np.abs(dist["WT"] + float(search_depth(t3)))) < 1e-3
     # The force error -p is the same on every foot: a net wrench, with no internal part, so WFT's impedance
     # (internal forces only) does not move the feet, and WFT lands exactly where WT does. An impedance on the
     # whole error would have moved the support tripod by p/K in C (WF), and the landing by

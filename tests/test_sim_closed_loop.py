@@ -76,3 +76,14 @@ def test_wt_beats_wo_on_soft_terrain(capsys):
     for axis in ("pitch", "roll"):
         assert out["WT"][f"{axis}.max_abs_te_deg"] < out["WO"][f"{axis}.max_abs_te_deg"]
     assert not out["WT"]["fell"] and out["WT"]["joint_limit_violations"] == 0
+
+
+def test_leg1_trace_is_the_fk_of_each_tick(robot, rng):
+    """The recorded leg-1 trace (Fig. 16), computed after the run by a mapped FK, equals
+    Robot.fk (Pinocchio-checked Eq. 1) tick by tick, to 1e-12 m."""
+    from hexocp.sim.closed_loop import _leg1_feet
+
+    J = robot.J_nominal.ravel() + 0.02 * rng.standard_normal((40, 18))
+    expected = np.array([robot.fk(j)[0] for j in J])
+    np.testing.assert_allclose(_leg1_feet(robot, J), expected, atol=1e-12)
+    assert _leg1_feet(robot, J[:0]).shape == (0, 3)

@@ -175,7 +175,7 @@ def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
     params = _parameters(spec)
     n = int(round(spec.duration / params.dt))
     status_counts: dict[int, int] = {}
-    foot1 = np.empty((n, 3)) if record else None
+    J_log = np.empty((n, 18)) if record else None
     statuses = np.empty(n, dtype=np.int64) if record else None
     ocp_log = [] if spec.attitude == "ocp" else None
     y = sim.sensors()
@@ -189,7 +189,7 @@ def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
         if ocp_log is not None and ctl.memory[_T_R] == 0.0:  # a cycle start: the OCP was solved
             ocp_log.append((int(ctl.memory[_OCP_STATUS]), int(ctl.memory[_OCP_ITERATIONS])))
         if record:
-            foot1[k] = robot.fk(J)[0]
+            J_log[k] = J
             statuses[k] = st
         sim.step(J)
         y = sim.sensors()
@@ -214,13 +214,24 @@ def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
             "time": h["time"],
             "pitch": h["attitude"][:, 1],
             "roll": h["attitude"][:, 2],
-            "foot1_C": foot1[:ticks],
+            "foot1_C": _leg1_feet(robot, J_log[:ticks]),
             "status": statuses[:ticks],
             "dt": params.dt,
             "T": params.T,
             "lam": params.lam,
         }
     return RunResult(spec, metrics, impl, traces)
+
+
+def _leg1_feet(robot, J_log: np.ndarray) -> np.ndarray:
+    """Leg 1's commanded foot in C (n, 3) [m] for joint targets (n, 18): Eq. (1) mapped over the
+    ticks after the run, outside the timed loop (one FK call per tick cost some 20 us of it)."""
+    n = len(J_log)
+    if n == 0:
+        return np.empty((0, 3))
+    blocks = J_log.reshape(n, 6, 3).transpose(1, 0, 2).reshape(6, 3 * n)  # [J_1 | J_2 | ...], each (6, 3)
+    P = np.asarray(robot.fk_function.map(n)(blocks))
+    return P[0].reshape(n, 3)
 
 
 def _ocp_summary(log) -> dict:
