@@ -87,3 +87,19 @@ def test_leg1_trace_is_the_fk_of_each_tick(robot, rng):
     expected = np.array([robot.fk(j)[0] for j in J])
     np.testing.assert_allclose(_leg1_feet(robot, J), expected, atol=1e-12)
     assert _leg1_feet(robot, J[:0]).shape == (0, 3)
+
+
+def test_recorded_run_traces(robot):
+    """A recorded 2.5 s WT run (as the experiments record): the attitude from t = 0 (2501
+    samples), leg 1's commanded foot and the status once per tick (2500), all finite."""
+    res = run(RunSpec(scheme="WT", terrain="flat", duration=2.5, walk=False), robot=robot, record=True)
+    tr = res.traces
+    n = 2500
+    assert len(tr["time"]) == n + 1 and tr["foot1_C"].shape == (n, 3) and tr["status"].shape == (n,)
+    assert np.all(np.isfinite(tr["pitch"])) and np.all(np.isfinite(tr["roll"]))
+    # stepping in place (walk=False): leg 1 swings from t = 0 to 5 s, so it keeps its x, y within
+    # 2 cm and rises toward its step height h = 0.2 m by t = 2.5 s, mid-swing
+    P0 = robot.fk(robot.J_nominal)[0]
+    np.testing.assert_allclose(tr["foot1_C"][:, :2], np.broadcast_to(P0[:2], (n, 2)), atol=2e-2)
+    rise = tr["foot1_C"][:, 2] - P0[2]
+    assert rise.min() > -0.02 and 0.1 < rise.max() < 0.22

@@ -189,7 +189,7 @@ def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
         if ocp_log is not None and ctl.memory[_T_R] == 0.0:  # a cycle start: the OCP was solved
             ocp_log.append((int(ctl.memory[_OCP_STATUS]), int(ctl.memory[_OCP_ITERATIONS])))
         if record:
-            J_log[k] = J
+            J_log[k] = np.ravel(J)
             statuses[k] = st
         sim.step(J)
         y = sim.sensors()
