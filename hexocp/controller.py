@@ -278,7 +278,7 @@ class _Tick:
     def __init__(self, robot, scheme: str, gait_spec: gait.GaitSpec | None = None, attitude_mode: str = "paper"):
         if scheme not in BASE_SCHEMES:
             raise InvalidInputError(f"scheme {scheme!r} is not one of {BASE_SCHEMES}")
-        _check_attitude_mode(scheme, attitude_mode)
+        check_attitude_mode(scheme, attitude_mode)
         self.robot = robot
         self.scheme = scheme
         self.attitude_mode = attitude_mode
@@ -654,11 +654,13 @@ class _Tick:
         return J_out, status, hold
 
 
-def _check_attitude_mode(scheme: str, attitude_mode: str) -> None:
+def check_attitude_mode(scheme: str, attitude_mode: str) -> None:
+    """Raise InvalidInputError unless ``attitude_mode`` is one of ATTITUDE_MODES and fits ``scheme``
+    (Stage 1 ``"ocp"`` is generated for WT only)."""
     if attitude_mode not in ATTITUDE_MODES:
         raise InvalidInputError(f"attitude {attitude_mode!r} is not one of {ATTITUDE_MODES}")
     if attitude_mode == "ocp" and scheme != "WT":
-        raise InvalidInputError(f"attitude 'ocp' is Stage 1 of WT; scheme {scheme!r} plans no attitude")
+        raise InvalidInputError(f"attitude 'ocp' is a Stage 1 of WT only; scheme {scheme!r} has none to replace")
 
 
 def _name(scheme: str, what: str, attitude_mode: str = "paper") -> str:
@@ -894,7 +896,7 @@ class Controller:
     def __init__(self, robot, parameters, scheme: str = "WT", step=None, attitude: str = "paper"):
         if scheme not in BASE_SCHEMES:
             raise InvalidInputError(f"scheme {scheme!r} is not one of {BASE_SCHEMES} (WF/WV schemes: hexocp.schemes)")
-        _check_attitude_mode(scheme, attitude)
+        check_attitude_mode(scheme, attitude)
         self.robot = robot
         self.scheme = scheme
         self.attitude = attitude

@@ -19,7 +19,7 @@ def test_runspec_validation():
         RunSpec(duration=1.0)
     with pytest.raises(InvalidInputError, match="attitude 'best'"):
         RunSpec(attitude="best")
-    with pytest.raises(InvalidInputError, match="Stage 1 of WT; scheme 'WFT'"):
+    with pytest.raises(InvalidInputError, match="Stage 1 of WT only; scheme 'WFT'"):
         RunSpec(scheme="WFT", attitude="ocp")
     with pytest.raises(InvalidInputError, match=r"tau_dir_deg = \(0, 95, 0\)"):
         RunSpec(tau_dir_deg=(0, 95, 0))

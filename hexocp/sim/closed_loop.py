@@ -19,7 +19,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..controller import ATTITUDE_MODES, MEMORY
+from ..controller import MEMORY, check_attitude_mode
 from ..exceptions import InvalidInputError
 
 #: Schemes of the paper (ERRATA.md, "Names of the control schemes").
@@ -76,10 +76,7 @@ class RunSpec:
             len(self.tau_dir_deg) == 3 and all(np.isfinite(v) and abs(v) < 90 for v in self.tau_dir_deg)
         ):
             raise InvalidInputError(f"tau_dir_deg = {self.tau_dir_deg} must be 3 finite angles within +-90 deg")
-        if self.attitude not in ATTITUDE_MODES:
-            raise InvalidInputError(f"attitude {self.attitude!r} is not one of {ATTITUDE_MODES}")
-        if self.attitude == "ocp" and self.scheme != "WT":
-            raise InvalidInputError(f"attitude 'ocp' is Stage 1 of WT; scheme {self.scheme!r} does not use it")
+        check_attitude_mode(self.scheme, self.attitude)
 
     def label(self) -> str:
         extra = f" T_r={self.T_r:g}s" if self.T_r is not None else ""
@@ -225,7 +222,7 @@ def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
 
 def _leg1_feet(robot, J_log: np.ndarray) -> np.ndarray:
     """Leg 1's commanded foot in C (n, 3) [m] for joint targets (n, 18): Eq. (1) mapped over the
-    ticks after the run, outside the timed loop (one FK call per tick cost some 20 us of it)."""
+    ticks after the run, outside the timed loop (``Robot.fk`` once per tick cost 55 us a tick)."""
     n = len(J_log)
     if n == 0:
         return np.empty((0, 3))
