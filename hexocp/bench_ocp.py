@@ -97,7 +97,9 @@ def closed_loop_inputs(robot, duration: float = 60.0, runs=CLOSED_LOOP_RUNS) -> 
             sim.step(ctl.step(y))
             if ctl.memory[t_r] == 0.0:  # this tick started a cycle: recompute the solver's inputs
                 mem = fns.estimator(fns.sanitize(before)[0], y, ctl.parameters)
-                out.append(tuple(np.asarray(v, dtype=float).ravel() for v in fns.ocp_inputs(mem, y, ctl.parameters)))
+                mem_cycle = fns.paper_cycle(mem, y, ctl.parameters)
+                inputs = fns.ocp_inputs(mem, mem_cycle, ctl.parameters)
+                out.append(tuple(np.asarray(v, dtype=float).ravel() for v in inputs))
             y = sim.sensors()
     return out
 

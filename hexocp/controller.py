@@ -390,21 +390,30 @@ class _Tick:
         return ca.logic_and(ca.logic_or(scheduled, drift), self.sensors_ok(s.sens))
 
     # -- the cycle start (Stage 1 and swing planning) -----------------------------------------
-    def ocp_inputs(self, s: _Symbols):
+    def ocp_inputs(self, mem, mem_cycle, par):
         """The inputs of :func:`hexocp.attitude_ocp.online_solver_function` at this cycle start.
 
-        The same data as the paper's domain: ``tau_ini`` (yaw 0 in W), the estimated rates and
-        accelerations, the goal (``tau_dir``, yaw relative to W), the last commanded joints, the
-        support mask, the body velocity scaled to the horizon of the next support change, T_r, and
-        as warm start the previous cycle's end attitude carried into this cycle's W (its yaw less
-        the heading change; ``tau_ini`` on the first tick).
+        Read from ``mem_cycle``, the memory that the paper's cycle start (:meth:`cycle_start`) made
+        of ``mem`` in the same tick, so that the support plane and the joints' FK are not fitted
+        twice: the same data as the paper's domain. ``tau_ini`` (yaw 0 in W), the rates and
+        accelerations the plan starts from, the goal (``tau_dir``, yaw relative to W), the last
+        commanded joints, the support mask, the body velocity scaled to the horizon of the next
+        support change, T_r, and as warm start the previous cycle's end attitude (``mem``) carried
+        into this cycle's W (its yaw less the heading change; ``tau_ini`` on the first tick).
         """
-        st = self._stage1(s)
-        prev = MEMORY.get(s.mem, "tau_target")
-        turn = _wrap(st["yaw0"] - MEMORY.get(s.mem, "yaw0"))
-        warm = ca.if_else(st["first"], st["tau_ini"], ca.vertcat(prev[0] - turn, prev[1], prev[2]))
-        return [st["tau_ini"], st["vtau"], st["atau"], st["goal"], st["J_ref"], st["sup"], st["v_check"],
-                st["T_r"], warm]
+        par, _ = _sanitised_params(par)
+        t_new = MEMORY.get(mem, "t") + PARAMETERS.get(par, "dt")
+        g = self._gait(t_new, par)
+        tau = MEMORY.get(mem_cycle, "tau_estimate")
+        tau_ini = ca.vertcat(0, tau[1], tau[2])
+        sup, T_r = MEMORY.get(mem_cycle, "cycle_support"), MEMORY.get(mem_cycle, "T_r")
+        v_check = self._horizon_velocity(par, t_new, g, sup, MEMORY.get(mem_cycle, "slope"), T_r)
+        first = MEMORY.get(mem, "initialized") < 0.5
+        prev = MEMORY.get(mem, "tau_target")
+        turn = _wrap(MEMORY.get(mem_cycle, "yaw0") - MEMORY.get(mem, "yaw0"))
+        warm = ca.if_else(first, tau_ini, ca.vertcat(prev[0] - turn, prev[1], prev[2]))
+        rates = [MEMORY.get(mem_cycle, n) for n in ("vtau_estimate", "atau_estimate")]
+        return [tau_ini, *rates, self._goal(par, tau), MEMORY.get(mem_cycle, "J_cmd"), sup, v_check, T_r, warm]
 
     def ocp_patch(self, mem, tau_end, ocp_status, iterations):
         """Stage 1 ``"ocp"``: the paper's cycle-start memory ``mem`` with the OCP's end attitude.
@@ -462,36 +471,49 @@ class _Tick:
         }
 
     def _stage1(self, s: _Symbols, base: dict | None = None):
-        """The cycle-start quantities shared by the paper's Stage 1 and the OCP (WT)."""
+        """WT's cycle-start quantities: the support plane fitted through the measured feet (Eqs.
+        20-21), the rates, T_r, the goal and the horizon velocity of the domain's checks."""
         robot = self.robot
         mem = s.mem
         b = self._cycle_base(s) if base is None else base
-        par, dt, T_r, t_new, g, sup = b["par"], b["dt"], b["T_r"], b["t_new"], b["g"], b["sup"]
+        par, T_r, t_new, g, sup = b["par"], b["T_r"], b["t_new"], b["g"], b["sup"]
         first, J_meas, J_ref, tau, tau_ini = b["first"], b["J_meas"], b["J_ref"], b["tau"], b["tau_ini"]
-        vx, vy, _ = self._twist(par, t_new)
         feet_meas = _flat(support.anchor_expr(kinematics.fk_expr(robot, _legs(J_meas)), tau_ini, ca.DM.zeros(3)))
         slope_new, slope_status = terrain.slope_expr(feet_meas, sup, 0.0)
         last = ca.if_else(first, ca.DM.zeros(3), MEMORY.get(mem, "slope"))
         slope = terrain.select_last_good(slope_status, slope_new, last)
+        return {
+            "first": first, "J_ref": J_ref, "sup": sup, "tau_ini": tau_ini, "yaw0": tau[0], "T_r": T_r,
+            "vtau": b["vtau"], "atau": b["atau"],
+            "slope": slope, "slope_status": slope_status,
+            "v_check": self._horizon_velocity(par, t_new, g, sup, slope, T_r),
+            "goal": self._goal(par, tau),
+        }
+
+    def _horizon_velocity(self, par, t_new, g, sup, slope, T_r):
+        """Body velocity in W (Eq. 35 on the slope) scaled to the horizon of Stage 1's checks [m/s].
+
+        The support set changes (and a new cycle starts) after t_event: the body moves the
+        current support feet only that far, so the checks use W_Q = W_V min(T_r, t_event).
+        """
+        dt = PARAMETERS.get(par, "dt")
+        vx, vy, _ = self._twist(par, t_new)
         v_world = support.world_velocity_expr(slope, vx, vy)
-        # the support set changes (and a new cycle starts) after t_event: the body moves the
-        # current support feet only that far, so the checks use W_Q = W_V min(T_r, t_event)
         lam_T = PARAMETERS.get(par, "lam") * PARAMETERS.get(par, "T")
         t3_gait = PARAMETERS.get(par, "T") - lam_T
         remaining = [
             ca.if_else(sup[i] > 0.5, lam_T - g["t_support"][i], t3_gait - g["t_swing"][i]) for i in range(N_LEGS)
         ]
         t_event = ca.fmax(ca.mmin(ca.vertcat(*remaining)), dt)
+        return v_world * ca.fmin(1.0, t_event / T_r)
+
+    @staticmethod
+    def _goal(par, tau):
+        """Stage 1's goal in W: ``tau_dir`` with its yaw relative to the IMU's (0 when steering) [rad]."""
         tau_dir = PARAMETERS.get(par, "tau_dir")
         steering = ca.fabs(PARAMETERS.get(par, "S_theta")) > 0
         yaw_goal = ca.if_else(steering, 0.0, _wrap(tau_dir[0] - tau[0]))
-        return {
-            "first": first, "J_ref": J_ref, "sup": sup, "tau_ini": tau_ini, "yaw0": tau[0], "T_r": T_r,
-            "vtau": b["vtau"], "atau": b["atau"],
-            "slope": slope, "slope_status": slope_status,
-            "v_check": v_world * ca.fmin(1.0, t_event / T_r),
-            "goal": ca.vertcat(yaw_goal, tau_dir[1], tau_dir[2]),
-        }
+        return ca.vertcat(yaw_goal, tau_dir[1], tau_dir[2])
 
     def cycle_start(self, s: _Symbols):
         """Memory at the start of a new adjustment cycle (module docstring, step 2)."""
@@ -698,22 +720,30 @@ class StepFunctions:
 
         # the paper's cycle start (shared with wt_step: its target is the fallback), the OCP on the
         # same data, then the OCP's end attitude patched into the paper's memory
-        inputs = self.ocp_inputs
         patch_in = [ca.SX.sym("memory", MEMORY.size), ca.SX.sym("tau_end", 3), ca.SX.sym("status"), ca.SX.sym("it")]
         patch = ca.Function(self._name("ocp_patch"), patch_in, [self._tick.ocp_patch(*patch_in)])
         solver = online_solver_function(self.robot, ATTITUDE_OCP_SPEC)
         mx = [ca.MX.sym("memory", MEMORY.size), ca.MX.sym("sensors", SENSORS.size),
               ca.MX.sym("parameters", PARAMETERS.size)]
-        out = solver(*inputs(*mx))
-        return ca.Function(self._name("cycle"), mx, [patch(self._paper.cycle(*mx), out[0], out[2], out[3])])
+        mem_cycle = self.paper_cycle(*mx)
+        out = solver(*self.ocp_inputs(mx[0], mem_cycle, mx[2]))
+        return ca.Function(self._name("cycle"), mx, [patch(mem_cycle, out[0], out[2], out[3])])
+
+    @property
+    def paper_cycle(self) -> ca.Function:
+        """The paper's cycle start ``(memory, sensors, parameters) -> memory`` (for Stage 1
+        ``"ocp"``, the one whose memory its inputs are read from and its target falls back to)."""
+        return self.cycle if self._paper is None else self._paper.cycle
 
     @cached_property
     def ocp_inputs(self) -> ca.Function:
-        """Stage 1 ``"ocp"``: ``<s>_ocp_inputs(memory, sensors, parameters)`` -> the 9 inputs of
-        :func:`hexocp.attitude_ocp.online_solver_function` at a cycle start, from the memory after
-        the estimate (see :meth:`_Tick.ocp_inputs`)."""
-        s = _symbols()
-        return ca.Function(self._name("ocp_inputs"), [s.mem, s.sens, s.par], self._tick.ocp_inputs(s))
+        """Stage 1 ``"ocp"``: ``<s>_ocp_inputs(memory, memory_cycle, parameters)`` -> the 9 inputs
+        of :func:`hexocp.attitude_ocp.online_solver_function` at a cycle start, from the memory
+        after the estimate and the memory that :attr:`paper_cycle` made of it (see
+        :meth:`_Tick.ocp_inputs`)."""
+        mem, mem_cycle, par = ca.SX.sym("memory", MEMORY.size), ca.SX.sym("memory_cycle", MEMORY.size), \
+            ca.SX.sym("parameters", PARAMETERS.size)
+        return ca.Function(self._name("ocp_inputs"), [mem, mem_cycle, par], self._tick.ocp_inputs(mem, mem_cycle, par))
 
     @cached_property
     def sanitize(self) -> ca.Function:
