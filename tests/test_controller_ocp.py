@@ -119,3 +119,38 @@ def test_planned_attitude_of_the_ocp_cycle_is_its_polynomial(robot):
     end = np.asarray(eval_expr(coeffs, T_r)[0]).ravel()
     np.testing.assert_allclose(end, log["tau_target"][k], atol=1e-12)
     np.testing.assert_allclose(end[1:], [0.05, -0.03], atol=1e-4)  # feasible: the goal, up to the 0.1 % bias
+
+
+def test_benchmark_inputs_are_the_controllers(robot):
+    """hexocp.bench_ocp.closed_loop_inputs recomputes, at every cycle start of a MuJoCo run, the
+    inputs that the controller's Stage 1 ``ocp`` solved. Oracle: solving them again with the
+    CasADi online solver gives the end attitude that the controller (the generated C when it
+    builds) stored at those ticks, to 1e-9 rad, whenever that solve was OK."""
+    pytest.importorskip("mujoco")
+    from hexocp.attitude_ocp import online_solver_function
+    from hexocp.bench_ocp import closed_loop_inputs
+    from hexocp.sim.closed_loop import RunSpec, make_controller
+    from hexocp.sim.simulator import Simulation
+
+    duration, run = 3.0, ("soft", "table2", 1)
+    inputs = closed_loop_inputs(robot, duration=duration, runs=[run])
+    spec = RunSpec("WT", run[0], run[1], duration, seed=run[2], attitude="ocp")
+    sim = Simulation(robot, terrain=run[0], seed=run[2], noise=True)
+    ctl, _ = make_controller(robot, spec)
+    stored, y = [], sim.sensors()
+    for _ in range(int(round(duration / 1e-3))):
+        sim.step(ctl.step(y))
+        m = ctl.memory_dict()
+        if m["t_r"][0] == 0.0:
+            stored.append((m["tau_target"].copy(), int(m["ocp_status"][0])))
+        y = sim.sensors()
+    assert len(inputs) == len(stored) >= 3  # the first tick, then T_r = 1.1 s, 2.2 s (and drift restarts)
+    solver = online_solver_function(robot, ATTITUDE_OCP_SPEC)
+    solved = 0
+    for args, (tau_target, status) in zip(inputs, stored, strict=True):
+        tau_end, _, st, _ = (np.asarray(v, dtype=float).ravel() for v in solver(*args))
+        assert int(st[0]) == status
+        if status == int(OCPStatus.OK):
+            np.testing.assert_allclose(tau_end, tau_target, atol=1e-9)
+            solved += 1
+    assert solved >= 3
