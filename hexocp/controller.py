@@ -368,25 +368,27 @@ class _Tick:
         return ca.if_else(self.sensors_ok(sens), new, old)
 
     # -- the cycle-start condition ------------------------------------------------------------
-    def _cycle_reasons(self, s: _Symbols):
+    def _cycle_reasons(self, mem, par, g):
         """(scheduled, drift): a scheduled cycle start (first tick, support change, T_r elapsed),
-        and for WT a drift away from the plan (REPLAN_RESIDUAL) after REPLAN_MIN_TIME."""
-        par, _ = _sanitised_params(s.par)
-        t_new = MEMORY.get(s.mem, "t") + PARAMETERS.get(par, "dt")
-        g = self._gait(t_new, par)
-        changed = _any(ca.fabs(g["support"] - MEMORY.get(s.mem, "cycle_support")) > 0.5)
-        t_r_next = MEMORY.get(s.mem, "t_r") + PARAMETERS.get(par, "dt")
-        elapsed = t_r_next > MEMORY.get(s.mem, "T_r") + 1e-9
-        first = MEMORY.get(s.mem, "initialized") < 0.5
+        and for WT a drift away from the plan (REPLAN_RESIDUAL) after REPLAN_MIN_TIME.
+
+        ``par`` are the sanitised parameters and ``g`` the gait at ``t + dt``.
+        """
+        changed = _any(ca.fabs(g["support"] - MEMORY.get(mem, "cycle_support")) > 0.5)
+        t_r_next = MEMORY.get(mem, "t_r") + PARAMETERS.get(par, "dt")
+        elapsed = t_r_next > MEMORY.get(mem, "T_r") + 1e-9
+        first = MEMORY.get(mem, "initialized") < 0.5
         scheduled = ca.logic_or(first, ca.logic_or(changed, elapsed))
         if self.scheme != "WT":
             return scheduled, ca.SX(0)
-        bias = MEMORY.get(s.mem, "tau_bias")
+        bias = MEMORY.get(mem, "tau_bias")
         drift = ca.fmax(ca.fabs(bias[1]), ca.fabs(bias[2])) > REPLAN_RESIDUAL
         return scheduled, ca.logic_and(drift, t_r_next >= REPLAN_MIN_TIME)
 
     def cycle_flag(self, s: _Symbols):
-        scheduled, drift = self._cycle_reasons(s)
+        par, _ = _sanitised_params(s.par)
+        g = self._gait(MEMORY.get(s.mem, "t") + PARAMETERS.get(par, "dt"), par)
+        scheduled, drift = self._cycle_reasons(s.mem, par, g)
         return ca.logic_and(ca.logic_or(scheduled, drift), self.sensors_ok(s.sens))
 
     # -- the cycle start (Stage 1 and swing planning) -----------------------------------------
@@ -458,7 +460,7 @@ class _Tick:
         tau = MEMORY.get(mem, "tau_estimate")
         # a drift restart keeps the commanded motion's rates (the plan's, without the residual):
         # the estimated rates would make the new plan carry on with the drift it is to correct
-        scheduled, _ = self._cycle_reasons(s)
+        scheduled, _ = self._cycle_reasons(mem, par, g)
         rates = {}
         for name in ("vtau", "atau"):
             est = MEMORY.get(mem, f"{name}_estimate")
@@ -615,11 +617,12 @@ class _Tick:
         force = _legs(SENSORS.get(sens, "foot_force"))
         held_prev, z_prev = MEMORY.get(mem, "held"), MEMORY.get(mem, "held_z")
         t3 = MEMORY.get(mem, "t3")
+        depth = search_depth(t3)
         rows, held, held_z = [], [], []
         for i in range(N_LEGS):
             p_i, _, _ = swing.eval_expr(coeffs_sw[:, 3 * i : 3 * i + 3], t3, g["t_swing"][i])
             if self.scheme == "WT":  # the slope-frame swing searches below its plane (SEARCH_DEPTH)
-                p_i = ca.vertcat(p_i[0], p_i[1], p_i[2] - search_depth(t3) * _search_ramp(g["t_swing"][i], t3))
+                p_i = ca.vertcat(p_i[0], p_i[1], p_i[2] - depth * _search_ramp(g["t_swing"][i], t3))
             f_i = force[i, :].T
             f_norm = ca.if_else(kinematics.is_finite(f_i), ca.norm_2(f_i), 0.0)
             swinging = sup[i] < 0.5
