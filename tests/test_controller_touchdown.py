@@ -9,6 +9,7 @@ memory's own polynomials evaluated independently (:func:`hexocp.attitude.eval_ex
 import numpy as np
 import pytest
 from kinematic_world import KinematicWorld
+from test_controller import plane_distance, stance_on_plane
 
 from hexocp.attitude import eval_expr
 from hexocp.controller import (
@@ -24,23 +25,8 @@ from hexocp.controller import (
 )
 from hexocp.layout import SENSORS
 from hexocp.presets import load_preset
-from hexocp.rotations import rotation_matrix
 
 DT = 1e-3
-H = 1.3
-
-
-def _stance(robot, slope_deg):
-    """Joints of a level body whose feet stand on the plane z = -H/cos(b) + x tan(b)."""
-    beta = np.radians(slope_deg)
-    W = robot.fk(robot.J_nominal).copy()
-    W[:, 2] = -H / np.cos(beta) + W[:, 0] * np.tan(beta)
-    return robot.ik(W), beta
-
-
-def _distance(points, beta):
-    """Signed distance of world points from the plane (positive above) [m]."""
-    return (points[:, 2] - (-H / np.cos(beta) + points[:, 0] * np.tan(beta))) * np.cos(beta)
 
 
 class _Run:
@@ -48,9 +34,9 @@ class _Run:
 
     def __init__(self, robot, scheme, slope_deg=0.0, ground=True):
         self.params = load_preset("table2")
-        J, self.beta = _stance(robot, slope_deg)
+        J, R0, self.beta = stance_on_plane(robot, slope_deg)
         self.ctl = Controller(robot, self.params, scheme)
-        self.world = KinematicWorld(robot, J, rotation_matrix((0.0, 0.0, 0.0)), np.zeros(3), np.ones(6, bool))
+        self.world = KinematicWorld(robot, J, R0, np.zeros(3), np.ones(6, bool))
         self.feet = self.world.world_feet.copy()
         self.J, self.ground = J, ground
         self.tau, self.vtau, self.atau = self.world.attitude, np.zeros(3), np.zeros(3)
@@ -59,7 +45,7 @@ class _Run:
     def force(self, override=None):
         f = np.zeros((6, 3))
         if self.ground:
-            f[_distance(self.feet, self.beta) <= 1e-12, 2] = 5000.0
+            f[plane_distance(self.feet, self.beta) <= 1e-12, 2] = 5000.0
         if override is not None:
             for leg, value in override.items():
                 f[leg] = (0.0, 0.0, value)
@@ -96,7 +82,7 @@ def test_wt_swing_searches_below_its_plane_and_stops_at_the_ground(robot, slope_
             assert not run.ctl.status & ERROR_BITS
         landed, feet = run.touchdowns[0]
         assert landed.tolist() == [True, False, True, False, True, False]
-        np.testing.assert_allclose(_distance(feet, run.beta), expected, atol=1e-3)
+        np.testing.assert_allclose(plane_distance(feet, run.beta), expected, atol=1e-3)
 
 
 def test_wo_swing_does_not_search(robot):
@@ -105,7 +91,7 @@ def test_wo_swing_does_not_search(robot):
     for _ in range(5_100):
         run.step()
     _, feet = run.touchdowns[0]
-    np.testing.assert_allclose(_distance(feet, run.beta), 0.0, atol=1e-3)
+    np.testing.assert_allclose(plane_distance(feet, run.beta), 0.0, atol=1e-3)
 
 
 @pytest.mark.parametrize("scheme", ["WO", "WT"])
