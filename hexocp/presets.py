@@ -16,12 +16,14 @@ from pathlib import Path
 import numpy as np
 
 from .exceptions import InvalidInputError, OptionalDependencyError
-from .model.layout import PARAMETERS
+from .model.layout import GAIN_FIELDS, PARAMETERS
 from .model.robot import default_urdf_path
 from .stage1.attitude import check_tr
 
 PRESETS_FILE = "presets.toml"
 _FIELDS = ("S_x", "S_y", "S_theta", "T", "lam", "h", "H", "tau_dir", "T_r", "dt")
+#: The gains of the corrected schemes in PARAMETERS (hexocp.model.layout.GAIN_FIELDS), optional keys.
+GAINS = tuple(f.name for f in GAIN_FIELDS)
 
 
 @dataclass(frozen=True)
@@ -39,6 +41,10 @@ class WalkingParameters:
         tau_dir: desired attitude ``[yaw, pitch, roll]`` [rad], |pitch|, |roll| < pi/2.
         T_r: attitude adjustment time [s], in ``[dt, lam T]`` (Eq. 19).
         dt: sample time [s], > 0 and below the swing time ``(1 - lam) T``.
+        gains: the gains of the corrected schemes that differ from their defaults,
+            ``{name: value}`` for names of :data:`GAINS` (``hexocp.model.layout.GAIN_FIELDS``, with
+            units); stored as sorted ``(name, values)`` pairs. The tick checks their ranges
+            (:func:`hexocp.control.schemes.scheme_gains`).
         name: preset name.
         description: free text.
     """
@@ -53,10 +59,12 @@ class WalkingParameters:
     tau_dir: tuple[float, float, float]
     T_r: float
     dt: float
+    gains: tuple = ()
     name: str = ""
     description: str = field(default="", compare=False)
 
     def __post_init__(self):
+        object.__setattr__(self, "gains", _gain_pairs(self.gains))
         for name in ("S_x", "S_y", "S_theta", "T", "lam", "h", "H", "T_r", "dt"):
             value = getattr(self, name)
             try:
@@ -106,22 +114,56 @@ class WalkingParameters:
         """Body twist ``[vx, vy, omega]`` of Eq. (35) [m/s, m/s, rad/s]."""
         return np.array([self.S_x, self.S_y, self.S_theta]) / self.support_time
 
+    def __getattr__(self, name):
+        # the gains read as attributes too (p.imp_stiffness), like every other PARAMETERS field
+        if name in GAINS:
+            return self.gain(name)
+        raise AttributeError(f"{type(self).__name__!s} has no attribute {name!r}")
+
+    def gain(self, name: str) -> np.ndarray:
+        """The value of the gain ``name`` (its default unless set)."""
+        if name not in GAINS:
+            raise InvalidInputError(f"unknown gain {name!r}; gains: {list(GAINS)}")
+        return np.array(dict(self.gains).get(name, PARAMETERS.defaults()[name]), dtype=float)
+
     def vector(self) -> np.ndarray:
-        """The flat :data:`hexocp.model.layout.PARAMETERS` vector (12 values)."""
-        return PARAMETERS.pack({n: getattr(self, n) for n in _FIELDS})
+        """The flat :data:`hexocp.model.layout.PARAMETERS` vector (PARAMETERS.size values)."""
+        return PARAMETERS.pack({**{n: getattr(self, n) for n in _FIELDS}, **{g: self.gain(g) for g in GAINS}})
 
     @classmethod
     def from_vector(cls, vector, name: str = "") -> WalkingParameters:
         """Inverse of :meth:`vector` (validated)."""
         values = PARAMETERS.unpack(vector)
         kwargs = {n: (tuple(values[n]) if n == "tau_dir" else float(values[n][0])) for n in _FIELDS}
-        return cls(**kwargs, name=name)
+        return cls(**kwargs, gains={g: values[g] for g in GAINS}, name=name)
 
     def as_dict(self) -> dict:
-        """Plain dict (for JSON / the manifest)."""
+        """Plain dict (for JSON / the manifest): every PARAMETERS field by name, with the gains."""
         out = asdict(self)
+        out.pop("gains")
         out["tau_dir"] = list(self.tau_dir)
+        out.update({g: self.gain(g).tolist() if self.gain(g).size > 1 else float(self.gain(g)[0]) for g in GAINS})
         return out
+
+
+def _gain_pairs(gains) -> tuple:
+    """Sorted ``(name, values)`` pairs of the gains that differ from their defaults."""
+    items = dict(gains).items()
+    defaults = PARAMETERS.defaults()
+    out = []
+    for name, value in items:
+        if name not in GAINS:
+            raise InvalidInputError(f"unknown gain {name!r}; gains: {list(GAINS)}")
+        size = defaults[name].size
+        try:
+            v = np.broadcast_to(np.asarray(value, dtype=float), (size,))
+        except ValueError:
+            raise InvalidInputError(f"gain {name} = {value!r} needs {size} values") from None
+        if not np.all(np.isfinite(v)):
+            raise InvalidInputError(f"gain {name} = {np.asarray(value).tolist()} is not finite")
+        if not np.array_equal(v, defaults[name]):
+            out.append((name, tuple(float(x) for x in v)))
+    return tuple(sorted(out))
 
 
 def description_dir() -> Path:
@@ -180,13 +222,15 @@ def load_preset(name: str, path: str | Path | None = None) -> WalkingParameters:
     table = dict(tables[name])
     description = str(table.pop("description", ""))
     missing = [f for f in _FIELDS if f not in table]
-    unknown = sorted(set(table) - set(_FIELDS))
+    unknown = sorted(set(table) - set(_FIELDS) - set(GAINS))
     if missing or unknown:
         raise InvalidInputError(f"preset {name!r}: missing keys {missing}, unknown keys {unknown}")
-    return WalkingParameters(**table, name=name, description=description)
+    gains = {g: table.pop(g) for g in GAINS if g in table}
+    return WalkingParameters(**table, gains=gains, name=name, description=description)
 
 
 __all__ = [
+    "GAINS",
     "PRESETS_FILE",
     "WalkingParameters",
     "description_dir",

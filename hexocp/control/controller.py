@@ -231,6 +231,10 @@ def _search_ramp(t_swing, t3):
     return u * u * (3 - 2 * u)
 
 
+def _identity(f):
+    return f
+
+
 def _wrap(angle):
     return ca.atan2(ca.sin(angle), ca.cos(angle))
 
@@ -272,14 +276,19 @@ def _sanitised_params(par):
 
 #: Parameters used when the given ones are not finite (standing still).
 _FALLBACK_PARAMS = PARAMETERS.pack(
-    S_x=0.0, S_y=0.0, S_theta=0.0, T=10.0, lam=0.5, h=0.0, H=1.3, tau_dir=[0, 0, 0], T_r=1.0, dt=1e-3
+    {
+        **PARAMETERS.defaults(),  # the gains of the corrected schemes
+        **dict(S_x=0.0, S_y=0.0, S_theta=0.0, T=10.0, lam=0.5, h=0.0, H=1.3, tau_dir=[0, 0, 0], T_r=1.0, dt=1e-3),
+    }
 )
 
 
 class _Tick:
     """Builder of the symbolic tick for one robot and base scheme."""
 
-    def __init__(self, robot, scheme: str, gait_spec: gait.GaitSpec | None = None, attitude_mode: str = "paper"):
+    def __init__(
+        self, robot, scheme: str, gait_spec: gait.GaitSpec | None = None, attitude_mode: str = "paper", link=None
+    ):
         if scheme not in BASE_SCHEMES:
             raise InvalidInputError(f"scheme {scheme!r} is not one of {BASE_SCHEMES}")
         check_attitude_mode(scheme, attitude_mode)
@@ -287,7 +296,7 @@ class _Tick:
         self.scheme = scheme
         self.attitude_mode = attitude_mode
         self.gait_spec = gait_spec or gait.GaitSpec()
-        self.domain_fn = domain.domain_function(robot)
+        self.domain_fn = (link or _identity)(domain.domain_function(robot))
         self.safe_fn = domain.safe_target_function(robot)
         self.swing_plan_fn = swing.swing_plan_function(robot, scheme)
 
@@ -700,6 +709,20 @@ class _Tick:
         return J_out, status, hold
 
 
+def memory_check_function(name: str, size: int) -> ca.Function:
+    """``<name>(memory[size]) -> memory_safe, bad``: a memory with a non-finite entry restarts from zeros.
+
+    The check is one sum (NaN and inf propagate through it, and so does an overflow), and the
+    restart a short-circuit selection (a copy in the generated C).
+    """
+    m = ca.SX.sym("memory", size)
+    check = ca.Function(name.replace("memory_check", "memory_ok"), [m], [ca.fabs(ca.sum1(m)) < 1e300])
+    mx = ca.MX.sym("memory", size)
+    ok = check(mx)
+    safe = ca.if_else(ok, mx, ca.MX.zeros(size), True)
+    return ca.Function(name, [mx], [safe, 1 - ok])
+
+
 def check_attitude_mode(scheme: str, attitude_mode: str) -> None:
     """Raise InvalidInputError unless ``attitude_mode`` is one of ATTITUDE_MODES and fits ``scheme``
     (Stage 1 ``"ocp"`` is generated for WT only)."""
@@ -717,19 +740,45 @@ def _name(scheme: str, what: str, attitude_mode: str = "paper") -> str:
 class StepFunctions:
     """The CasADi Functions of one scheme's tick (built once per robot, scheme and Stage 1 mode).
 
+    The memory check, the estimate, the keep branch and the finish do not depend on the scheme:
+    they are named ``tick_*`` (the code generator holds each once for every scheme, and checks
+    that the Functions it links under one name are the same).
+
     ``attitude_mode`` ``"ocp"`` (WT only) names the Functions ``wt_ocp_*`` and solves
     :data:`ATTITUDE_OCP_SPEC` with the online solver of :mod:`hexocp.stage1.attitude_ocp` at every cycle
     start, falling back to the paper's clamp when it does not converge.
+
+    ``link`` is applied to every shared sub-function where a Function composes it (the domain, the
+    cycle start, the attitude OCP, the plan and finish halves): the identity for the reference
+    Functions; the code generator's :class:`hexocp.embedded.linking.Linker`, which calls each of
+    them in the generated C from a file of its own.
     """
 
-    def __init__(self, robot, scheme: str = "WT", gait_spec: gait.GaitSpec | None = None, attitude_mode: str = "paper"):
+    def __init__(
+        self,
+        robot,
+        scheme: str = "WT",
+        gait_spec: gait.GaitSpec | None = None,
+        attitude_mode: str = "paper",
+        link=None,
+        paper: StepFunctions | None = None,
+    ):
         self.robot = robot
         self.scheme = scheme
         self.attitude_mode = attitude_mode
-        self._tick = _Tick(robot, scheme, gait_spec, attitude_mode)
+        self._link = link or _identity
+        self._tick = _Tick(robot, scheme, gait_spec, attitude_mode, self._link)
         # Stage 1 "ocp" differs from "paper" in the cycle start only: every other piece is the
-        # paper mode's own Function object, so that the generated C holds it once
-        self._paper = None if attitude_mode == "paper" else step_functions(robot, scheme, gait_spec)
+        # paper mode's own Function object (``paper``, built with the same link), so that the
+        # generated C holds it once
+        if attitude_mode == "paper":
+            self._paper = None
+        elif paper is not None:
+            self._paper = paper
+        elif link is None:
+            self._paper = step_functions(robot, scheme, gait_spec)
+        else:
+            self._paper = StepFunctions(robot, scheme, gait_spec, "paper", link)
 
     def _name(self, what: str) -> str:
         return _name(self.scheme, what, self.attitude_mode)
@@ -746,13 +795,13 @@ class StepFunctions:
         # same data, then the OCP's end attitude patched into the paper's memory
         patch_in = [ca.SX.sym("memory", MEMORY.size), ca.SX.sym("tau_end", 3), ca.SX.sym("status"), ca.SX.sym("it")]
         patch = ca.Function(self._name("ocp_patch"), patch_in, [self._tick.ocp_patch(*patch_in)])
-        solver = online_solver_function(self.robot, ATTITUDE_OCP_SPEC)
+        solver = self._link(online_solver_function(self.robot, ATTITUDE_OCP_SPEC))
         mx = [
             ca.MX.sym("memory", MEMORY.size),
             ca.MX.sym("sensors", SENSORS.size),
             ca.MX.sym("parameters", PARAMETERS.size),
         ]
-        mem_cycle = self.paper_cycle(*mx)
+        mem_cycle = self._link(self.paper_cycle)(*mx)
         out = solver(*self.ocp_inputs(mx[0], mem_cycle, mx[2]))
         return ca.Function(self._name("cycle"), mx, [patch(mem_cycle, out[0], out[2], out[3])])
 
@@ -784,12 +833,7 @@ class StepFunctions:
         """
         if self._paper is not None:
             return self._paper.sanitize
-        m = ca.SX.sym("memory", MEMORY.size)
-        check = ca.Function(self._name("memory_ok"), [m], [ca.fabs(ca.sum1(m)) < 1e300])
-        mx = ca.MX.sym("memory", MEMORY.size)
-        ok = check(mx)
-        safe = ca.if_else(ok, mx, ca.MX.zeros(MEMORY.size), True)
-        return ca.Function(self._name("memory_check"), [mx], [safe, 1 - ok])
+        return memory_check_function("tick_memory_check", MEMORY.size)
 
     @cached_property
     def estimator(self) -> ca.Function:
@@ -797,9 +841,7 @@ class StepFunctions:
         if self._paper is not None:
             return self._paper.estimator
         s = _symbols()
-        block = ca.Function(
-            self._name("estimate_block"), [s.mem, s.sens, s.par], [self._tick.estimate(s.mem, s.sens, s.par)]
-        )
+        block = ca.Function("tick_estimate_block", [s.mem, s.sens, s.par], [self._tick.estimate(s.mem, s.sens, s.par)])
         mx = [
             ca.MX.sym("memory", MEMORY.size),
             ca.MX.sym("sensors", SENSORS.size),
@@ -807,14 +849,14 @@ class StepFunctions:
         ]
         first, last = MEMORY.slice(ESTIMATE_FIELDS[0]).start, MEMORY.slice(ESTIMATE_FIELDS[-1]).stop
         out = ca.vertcat(mx[0][:first], block(*mx), mx[0][last:])
-        return ca.Function(self._name("estimate"), mx, [out])
+        return ca.Function("tick_estimate", mx, [out])
 
     @cached_property
     def keep(self) -> ca.Function:
         if self._paper is not None:
             return self._paper.keep
-        s = _symbols()
-        return ca.Function(self._name("keep"), [s.mem, s.sens, s.par], [s.mem])
+        m = [ca.MX.sym(n, k) for n, k in (("i0", MEMORY.size), ("i1", SENSORS.size), ("i2", PARAMETERS.size))]
+        return ca.Function("tick_keep", m, [m[0]])  # MX: one copy in the generated C
 
     @cached_property
     def flag(self) -> ca.Function:
@@ -842,11 +884,12 @@ class StepFunctions:
             ca.MX.sym("sensors", SENSORS.size),
             ca.MX.sym("parameters", PARAMETERS.size),
         )
-        mem_s, bad = self.sanitize(mem)
-        mem_s = self.estimator(mem_s, sens, par)
-        switch = ca.Function.if_else(self._name("cycle_switch"), self.cycle, self.keep)
-        mem_c = switch(self.flag(mem_s, sens, par), mem_s, sens, par)
-        m1, C_P, status = self.plan_tick(mem_c, sens, par)
+        link = self._link
+        mem_s, bad = link(self.sanitize)(mem)
+        mem_s = link(self.estimator)(mem_s, sens, par)
+        switch = ca.Function.if_else(self._name("cycle_switch"), link(self.cycle), link(self.keep))
+        mem_c = switch(link(self.flag)(mem_s, sens, par), mem_s, sens, par)
+        m1, C_P, status = link(self.plan_tick)(mem_c, sens, par)
         status = status + bad * int(TickStatus.MEMORY_INVALID)
         return ca.Function(
             self._name("plan"),
@@ -867,7 +910,7 @@ class StepFunctions:
         s = _symbols()
         mp, cp, st = ca.SX.sym("memory_planned", MEMORY.size), ca.SX.sym("C_P", 18), ca.SX.sym("status")
         safety = ca.Function(
-            self._name("safety"),
+            "tick_safety",
             [mp, cp, st, s.mem, s.sens, s.par],
             list(self._tick.finish(mp, cp, st, s.mem, s.sens, s.par)),
         )
@@ -890,7 +933,7 @@ class StepFunctions:
         j, i = MEMORY.slice("J_cmd"), MEMORY.slice("initialized")
         mem_next = ca.vertcat(base[: i.start], initialized, base[i.stop : j.start], J, base[j.stop :])
         return ca.Function(
-            self._name("finish"),
+            "tick_finish",
             mx,
             [mem_next, J, status],
             ["memory_planned", "C_P", "plan_status", "memory", "sensors", "parameters"],
@@ -905,8 +948,8 @@ class StepFunctions:
             ca.MX.sym("sensors", SENSORS.size),
             ca.MX.sym("parameters", PARAMETERS.size),
         )
-        m1, C_P, st = self.plan(mem, sens, par)
-        m2, J, st2 = self.finish(m1, C_P, st, self.sanitize(mem)[0], sens, par)
+        m1, C_P, st = self._link(self.plan)(mem, sens, par)
+        m2, J, st2 = self._link(self.finish)(m1, C_P, st, self._link(self.sanitize)(mem)[0], sens, par)
         return ca.Function(
             self._name("step"),
             [mem, sens, par],
@@ -930,14 +973,67 @@ def step_functions(
     return _CACHE[key]
 
 
+def linked_step_functions(robot, scheme: str, attitude_mode: str, link):
+    """The :class:`~hexocp.control.controller.StepFunctions` of a scheme built with ``link``
+    (one per linker, scheme and Stage 1 mode)."""
+    memo = getattr(link, "memo", None)
+    key = ("step_functions", scheme, attitude_mode)
+    if memo is not None and key in memo:
+        return memo[key]
+    paper = None if attitude_mode == "paper" else linked_step_functions(robot, scheme, "paper", link)
+    fns = StepFunctions(robot, scheme, attitude_mode=attitude_mode, link=link, paper=paper)
+    if memo is not None:
+        memo[key] = fns
+    return fns
+
+
 def step_function(robot, scheme: str = "WT", attitude_mode: str = "paper") -> ca.Function:
     """``<scheme>_step(memory, sensors, parameters) -> memory', J[18], status`` (CasADi Function)."""
     return step_functions(robot, scheme, attitude_mode=attitude_mode).step
 
 
-def initial_memory() -> np.ndarray:
-    """Memory before the first tick (zeros: the first tick starts a cycle from the sensors)."""
-    return np.zeros(MEMORY.size)
+def _measured_joints(robot, sensors) -> np.ndarray:
+    """The measured joints of ``sensors``, or J_nominal when one of them is not finite (or beyond
+    kinematics.FINITE_BOUND): the convention of the tick's safety layer for a held command."""
+    J = np.asarray(sensors, dtype=float).reshape(-1)[SENSORS.slice("J")]
+    good = np.all(np.isfinite(J)) and np.all(np.abs(J) < kinematics.FINITE_BOUND)
+    return J.copy() if good else np.asarray(robot.J_nominal, dtype=float).reshape(-1).copy()
+
+
+def initial_memory(robot=None, sensors=None) -> np.ndarray:
+    """Memory before the first tick (MEMORY), made from the measured joints.
+
+    ``initialized`` is 0, so the first tick starts an adjustment cycle from the sensors: it sets
+    the gait clock, the world frame, the anchors, the plans and the estimates itself, and reads
+    nothing else of the memory but ``t``, ``held`` and ``held_z`` (all 0 here). ``J_cmd`` holds the
+    measured joints (J_nominal when one is not finite), the command that the memory describes
+    until the first tick. Without ``sensors``: all zeros (the first tick is the same).
+
+    Args:
+        robot: the :class:`hexocp.model.robot.Robot` (needed with ``sensors``).
+        sensors: a SENSORS vector (45 values).
+    """
+    memory = np.zeros(MEMORY.size)
+    if sensors is None:
+        return memory
+    if robot is None:
+        raise InvalidInputError("initial_memory(robot, sensors): the robot is needed for J_nominal")
+    sensors = np.asarray(sensors, dtype=float).reshape(-1)
+    if sensors.size != SENSORS.size:
+        raise InvalidInputError(f"sensors must have {SENSORS.size} values (layout.SENSORS), got {sensors.size}")
+    memory[MEMORY.slice("J_cmd")] = _measured_joints(robot, sensors)
+    return memory
+
+
+def initial_memory_function(robot) -> ca.Function:
+    """``initial_memory(sensors[45]) -> memory[MEMORY]``: :func:`initial_memory` as a CasADi Function
+    (the same definition, written again symbolically; the C is tested against the NumPy form)."""
+    sens = ca.SX.sym("sensors", SENSORS.size)
+    J = SENSORS.get(sens, "J")
+    J = ca.if_else(kinematics.is_finite(J), J, ca.DM(np.asarray(robot.J_nominal, dtype=float).reshape(-1)))
+    memory = ca.SX.zeros(MEMORY.size)
+    memory[MEMORY.slice("J_cmd")] = J
+    return ca.Function("initial_memory", [sens], [ca.densify(memory)], ["sensors"], ["memory"])
 
 
 class Controller:
@@ -969,8 +1065,9 @@ class Controller:
         self.memory = initial_memory()
         self.status = 0
 
-    def reset(self) -> None:
-        self.memory = initial_memory()
+    def reset(self, sensors=None) -> None:
+        """Forget everything; with ``sensors``, start from :func:`initial_memory` of them."""
+        self.memory = initial_memory(self.robot, sensors)
         self.status = 0
 
     def step(self, sensors) -> np.ndarray:
@@ -1001,6 +1098,9 @@ __all__ = [
     "StepFunctions",
     "TickStatus",
     "initial_memory",
+    "initial_memory_function",
+    "linked_step_functions",
+    "memory_check_function",
     "step_function",
     "step_functions",
 ]

@@ -148,23 +148,32 @@ Units: SI ([m], [s], [rad], [N]); 18-vectors are leg-major; angles ``[yaw, pitch
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from enum import IntFlag
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import casadi as ca
 import numpy as np
 
 from ..exceptions import InvalidInputError
 from ..model import kinematics
-from ..model.layout import PARAMETERS, SENSORS, Field, VectorLayout
+from ..model.layout import GAIN_FIELDS, PARAMETERS, SENSORS, Field, VectorLayout
 from ..model.rotations import rot_zyx
 from ..stage2 import gait, terrain
 from ..stage2.gait import GaitSpec
-from .controller import BASE_SCHEMES, ERROR_BITS, MEMORY, Controller, TickStatus, _sanitised_params, step_functions
-from .force import FORCE_QP_MEMORY, ForceQP, ForceQPSpec, ForceSolverSettings, ForceStatus
+from .controller import (
+    BASE_SCHEMES,
+    ERROR_BITS,
+    MEMORY,
+    Controller,
+    TickStatus,
+    _sanitised_params,
+    memory_check_function,
+    step_functions,
+)
+from .force import FORCE_QP_MEMORY, FORCE_QP_PARAMS, ForceQP, ForceQPSpec, ForceSolverSettings, ForceStatus
 from .impedance import IMPEDANCE_STATE, ContactSearchSpec, ImpedanceSpec, contact_search_step_expr, impedance_step_expr
-from .virtual_model import VirtualModelSpec, virtual_model_expr
+from .virtual_model import VirtualModelSpec, axis_gains_expr, axis_inertia, virtual_model_expr
 
 N_LEGS = 6
 N_FOOT = 3 * N_LEGS
@@ -210,7 +219,10 @@ SCHEME_MEMORY = VectorLayout(
         Field("force_qp_duals", FORCE_QP_MEMORY.size - N_FOOT, "-", "force QP memory: OSQP duals"),
     ),
 )
-#: Inputs of ``ForceQP.step`` computed by the ``pre`` Function (30 values).
+#: The memory of a corrected tick as one vector (the C ticks ``hexocp_<wf|wv|wfv|wft>_step``):
+#: the base scheme's MEMORY, then SCHEME_MEMORY (412 values).
+SCHEME_TICK_MEMORY = VectorLayout("scheme_tick_memory", MEMORY.fields + SCHEME_MEMORY.fields)
+#: Inputs of ``ForceQP.step`` computed by the ``pre`` Function (43 values).
 QP_IN = VectorLayout(
     "scheme_qp_in",
     (
@@ -218,6 +230,7 @@ QP_IN = VectorLayout(
         Field("support", N_LEGS, "-", "support mask (memory_planned.cycle_support)"),
         Field("normal", 3, "-", "support-plane normal in W (last good one if degenerate)"),
         Field("com", 3, "m", "CoM in W, relative to the body origin"),
+        Field("params", FORCE_QP_PARAMS.size, "SI", "FORCE_QP_PARAMS: the mass and the gains of the parameters"),
     ),
 )
 #: Measured geometry passed from ``pre`` to ``post`` (32 values).
@@ -254,20 +267,15 @@ def _check_scheme(scheme) -> str:
 
 @dataclass(frozen=True)
 class SchemeSpec:
-    """Which corrections a scheme uses, and their gains (module docstring, "Gains").
+    """Which corrections a scheme uses (module docstring). The gains are run-time parameters
+    (``hexocp.model.layout.GAIN_FIELDS`` in the PARAMETERS vector; :func:`scheme_gains`).
 
     Attributes:
         base: the base plan, ``"WO"`` or ``"WT"``.
         force_correction: feed-forward force distribution + foot impedance (WF; refs. [16], [17]).
         virtual_model_correction: virtual model on attitude and height (WV; ref. [29]).
-        force_qp: :class:`~hexocp.control.force.ForceQPSpec` of the distribution QP.
-        solver: :class:`~hexocp.control.force.ForceSolverSettings` of OSQP.
-        impedance: :class:`~hexocp.control.impedance.ImpedanceSpec` of the foot admittance.
-        contact_search: :class:`~hexocp.control.impedance.ContactSearchSpec` of the contact search
-            (WFT only: base WT with the force correction; module docstring, "WFT").
-        virtual_model: :class:`~hexocp.control.virtual_model.VirtualModelSpec`; ``None`` gives
-            ``VirtualModelSpec.from_inertia(robot)`` (3 Hz, critically damped) in
-            :func:`make_controller`.
+        solver: :class:`~hexocp.control.force.ForceSolverSettings` of OSQP (generated into the
+            embedded workspace: not a run-time parameter).
         regulate_height: include the body-height spring of the virtual model.
         gait: the :class:`~hexocp.stage2.gait.GaitSpec` of the base plan.
     """
@@ -275,28 +283,16 @@ class SchemeSpec:
     base: str = "WO"
     force_correction: bool = False
     virtual_model_correction: bool = False
-    force_qp: ForceQPSpec = field(default_factory=ForceQPSpec)
     solver: ForceSolverSettings = field(default_factory=ForceSolverSettings)
-    impedance: ImpedanceSpec = field(default_factory=ImpedanceSpec)
-    contact_search: ContactSearchSpec = field(default_factory=ContactSearchSpec)
-    virtual_model: VirtualModelSpec | None = None
     regulate_height: bool = True
     gait: GaitSpec = field(default_factory=GaitSpec)
 
     def __post_init__(self):
         if self.base not in BASE_SCHEMES:
             raise InvalidInputError(f"base={self.base!r} is not one of {BASE_SCHEMES}")
-        for name, cls in (
-            ("force_qp", ForceQPSpec),
-            ("solver", ForceSolverSettings),
-            ("impedance", ImpedanceSpec),
-            ("contact_search", ContactSearchSpec),
-            ("gait", GaitSpec),
-        ):
+        for name, cls in (("solver", ForceSolverSettings), ("gait", GaitSpec)):
             if not isinstance(getattr(self, name), cls):
                 raise InvalidInputError(f"{name} must be a {cls.__name__}, got {type(getattr(self, name)).__name__}")
-        if self.virtual_model is not None and not isinstance(self.virtual_model, VirtualModelSpec):
-            raise InvalidInputError(f"virtual_model must be a VirtualModelSpec or None, got {self.virtual_model!r}")
         for name in ("force_correction", "virtual_model_correction", "regulate_height"):
             object.__setattr__(self, name, bool(getattr(self, name)))
         key = (self.base, self.force_correction, self.virtual_model_correction)
@@ -308,7 +304,7 @@ class SchemeSpec:
 
     @classmethod
     def of(cls, scheme: str, **kwargs) -> SchemeSpec:
-        """The spec of a named scheme (``SCHEMES``), with optional gains in ``kwargs``."""
+        """The spec of a named scheme (``SCHEMES``), with optional options in ``kwargs``."""
         base, force, vm = _COMPOSITION[_check_scheme(scheme)]
         return cls(base=base, force_correction=force, virtual_model_correction=vm, **kwargs)
 
@@ -329,11 +325,65 @@ class SchemeSpec:
         """True when a correction is on (a :class:`CorrectedController`)."""
         return self.force_correction or self.virtual_model_correction
 
-    def resolved(self, robot) -> SchemeSpec:
-        """This spec with ``virtual_model`` filled in from the robot's inertia when it is None."""
-        if self.virtual_model is not None:
-            return self
-        return replace(self, virtual_model=VirtualModelSpec.from_inertia(robot))
+
+@dataclass(frozen=True)
+class SchemeGains:
+    """The gains of the corrected schemes in one PARAMETERS vector, as the building blocks' specs."""
+
+    impedance: ImpedanceSpec
+    contact_search: ContactSearchSpec
+    virtual_model: VirtualModelSpec
+    force_qp: ForceQPSpec
+
+
+def scheme_gains(robot, parameters) -> SchemeGains:
+    """The gains (``hexocp.model.layout.GAIN_FIELDS``) of a PARAMETERS vector or WalkingParameters.
+
+    Raises:
+        InvalidInputError: a gain outside its range (the message names it); the tick would use
+            the default gains and flag PARAM_INVALID instead.
+    """
+    p = PARAMETERS.unpack(_parameter_vector(parameters))
+    one = {k: float(v[0]) for k, v in p.items() if v.size == 1}
+    return SchemeGains(
+        impedance=ImpedanceSpec(p["imp_stiffness"], p["imp_damping"], p["imp_mass"], one["imp_max_correction"]),
+        contact_search=ContactSearchSpec(one["search_contact_force"], one["search_speed"], one["search_max_extension"]),
+        virtual_model=VirtualModelSpec.from_inertia(
+            robot,
+            p["vm_frequency"],
+            p["vm_damping_ratio"],
+            leg_stiffness=one["vm_leg_stiffness"],
+            max_correction=one["vm_max_correction"],
+            distribution_eps=one["vm_distribution_eps"],
+        ),
+        force_qp=ForceQPSpec(
+            one["qp_mu"],
+            one["qp_f_min"],
+            one["qp_f_max"],
+            one["qp_w_normal"],
+            one["qp_w_tangential"],
+            one["qp_regularisation"],
+        ),
+    )
+
+
+def gains_ok_expr(par):
+    """Symbolic 1 where the gains of ``par`` are inside the ranges :func:`scheme_gains` accepts."""
+    g = {f.name: PARAMETERS.get(par, f.name) for f in GAIN_FIELDS}
+    tests = []
+    for k in range(3):
+        K, D, M = g["imp_stiffness"][k], g["imp_damping"][k], g["imp_mass"][k]
+        tests += [K >= 0, D >= 0, M >= 0, ca.logic_or(M > 0, D > 0)]
+        tests += [g["vm_frequency"][k] > 0, g["vm_damping_ratio"][k] >= 0]
+    tests += [g["imp_max_correction"] > 0, g["search_contact_force"] > 0, g["search_speed"] > 0]
+    tests += [g["search_max_extension"] > 0, g["vm_leg_stiffness"] > 0, g["vm_max_correction"] > 0]
+    tests += [g["vm_distribution_eps"] >= 0, g["qp_mu"] >= 0, g["qp_mu"] <= 2, g["qp_f_min"] >= 0]
+    tests += [g["qp_f_max"] > 0, g["qp_f_min"] <= g["qp_f_max"], g["qp_w_normal"] > 0, g["qp_w_tangential"] > 0]
+    tests += [g["qp_regularisation"] >= 0]
+    out = tests[0]
+    for t in tests[1:]:
+        out = ca.logic_and(out, t)
+    return out
 
 
 # ---------------------------------------------------------------------------------------------
@@ -365,25 +415,52 @@ def _any(x):
 
 
 def _replace(vector, layout: VectorLayout, name: str, value):
-    out = ca.SX(vector)
-    out[layout.slice(name)] = value
-    return out
+    """``vector`` with the field ``name`` replaced by ``value`` (SX or MX)."""
+    sl = layout.slice(name)
+    return ca.vertcat(vector[: sl.start], value, vector[sl.stop :])
+
+
+def _select(c, a, b):
+    """``a`` where ``c`` else ``b``: elementwise in SX; in MX a short-circuit copy of one of them."""
+    if isinstance(a, ca.MX) or isinstance(b, ca.MX):
+        return ca.if_else(c, a, b, True)
+    return ca.if_else(c, a, b)
 
 
 class _CorrectedTick:
     """Builder of the CasADi Functions ``pre``, ``post`` and ``fused`` of one corrected scheme."""
 
-    def __init__(self, robot, spec: SchemeSpec, fns):
+    def __init__(self, robot, spec: SchemeSpec, fns, linked: bool = False, link=None):
         self.robot = robot
         self.spec = spec
         self.fns = fns
-        self.imp_params = ca.DM(spec.impedance.params())
-        self.search_params = ca.DM(spec.contact_search.params())
-        self.vm_params = ca.DM(spec.virtual_model.params())
+        self.linked = linked  # fns are the code generator's calls of other files (hexocp.embedded.linking)
+        self._link = link or (lambda f: f)  # the pieces every corrected scheme shares pass through it
+        self.axis_inertia = ca.DM(axis_inertia(robot))
         self.com = ca.DM(np.asarray(robot.com, dtype=float))
         self.J_nominal = ca.DM(robot.J_nominal.reshape(-1))
 
     # -- SX pieces ------------------------------------------------------------------------------
+    def gains_expr(self, par):
+        """The gains of the parameters (the defaults where a parameter is not finite or a gain is out
+        of range, :func:`gains_ok_expr`), as the blocks' parameter vectors: ``{"impedance",
+        "search", "virtual_model", "force_qp"}`` and ``"bad"`` (1 for a gain out of range)."""
+        par_s, _ = _sanitised_params(par)
+        ok = gains_ok_expr(par_s)
+        g = {f.name: ca.if_else(ok, PARAMETERS.get(par_s, f.name), ca.DM(f.default)) for f in GAIN_FIELDS}
+        vm = axis_gains_expr(self.axis_inertia, g["vm_frequency"], g["vm_damping_ratio"])
+        return {
+            "impedance": ca.vertcat(g["imp_stiffness"], g["imp_damping"], g["imp_mass"], g["imp_max_correction"]),
+            "search": ca.vertcat(g["search_contact_force"], g["search_speed"], g["search_max_extension"]),
+            "virtual_model": ca.vertcat(vm, g["vm_leg_stiffness"], g["vm_max_correction"], g["vm_distribution_eps"]),
+            "force_qp": ca.vertcat(
+                self.robot.total_mass,
+                *[g[f"qp_{n}"] for n in ("mu", "f_min", "f_max", "w_normal", "w_tangential", "regularisation")],
+                ca.DM.zeros(6),  # no acceleration or moment demand
+            ),
+            "bad": ca.logic_not(ok),
+        }
+
     def cycle_start_expr(self, mem, sens, par):
         """True when ``plan`` starts a new adjustment cycle at this tick, other than the first one.
 
@@ -413,6 +490,10 @@ class _CorrectedTick:
             use_out = [ca.logic_or(u, start) for u in use_out]
         rows = [ca.if_else(use_out[i], J_out[3 * i : 3 * i + 3], J_cmd[3 * i : 3 * i + 3]) for i in range(N_LEGS)]
         return _replace(mem, MEMORY, "J_cmd", ca.vertcat(*rows))
+
+    def substitute_joints_expr(self, mem, extra, sens, par):
+        """The ``J_cmd`` of :meth:`substitute_expr` (18 values)."""
+        return MEMORY.get(self.substitute_expr(mem, extra, sens, par), "J_cmd")
 
     def geometry_expr(self, mp, extra, sens):
         """Measured feet in C and W, heading rotation, support, plane normal, CoM in W, height."""
@@ -449,10 +530,30 @@ class _CorrectedTick:
         w = ca.solve(A @ A.T + 1e-6 * ca.SX.eye(6), A @ err)
         return s18 * (err - A.T @ w)
 
-    def corrections_expr(self, mp, sens, par, extra, feet_C, R_flat, height, plane_ok, forces_W, qp_ok, cycle_start):
-        """``(dC_P_F, dC_P_V, impedance state', contact search', F_des in C, status bits)`` (module docstring)."""
+    @cached_property
+    def _internal_part(self) -> ca.Function:
+        """:meth:`internal_part_expr` as a Function called, never inlined (the generated C holds it once)."""
+        err, feet_C, s18 = (ca.SX.sym(n, N_FOOT) for n in ("err", "feet_C", "s18"))
+        return ca.Function(
+            "internal_part",
+            [err, feet_C, s18],
+            [self.internal_part_expr(err, feet_C, s18)],
+            ["err", "feet_C", "s18"],
+            ["internal"],
+            {"never_inline": True},
+        )
+
+    def corrections_expr(
+        self, mp, sens, par, extra, feet_C, R_flat, height, plane_ok, forces_W, qp_ok, cycle_start, plan_status
+    ):
+        """``(dC_P_F, dC_P_V, impedance state', contact search', F_des in C, status bits)`` (module docstring).
+
+        The gains come from ``par`` (:meth:`gains_expr`); a gain out of range raises PARAM_INVALID
+        (unless ``plan_status`` has it already).
+        """
         spec = self.spec
         par_s, _ = _sanitised_params(par)
+        gains = self.gains_expr(par)
         dt = PARAMETERS.get(par_s, "dt")
         sup = MEMORY.get(mp, "cycle_support")
         s18 = ca.vertcat(*[ca.if_else(sup[i] > 0.5, 1, 0) for i in range(N_LEGS) for _ in range(3)])
@@ -465,15 +566,15 @@ class _CorrectedTick:
             use = ca.if_else(qp_ok > 0.5, 1, 0) * s18 * ca.vertcat(*[ca.if_else(fin[k], 1, 0) for k in range(N_FOOT)])
             err, state, search = use * (F_des - F_safe), extra[_IMP], SCHEME_MEMORY.get(extra, "contact_search")
             if spec.wt_force_correction:  # WFT: internal forces only; restart from the folded plan at a cycle start
-                err = self.internal_part_expr(err, feet_C, s18)
+                err = self._internal_part(err, feet_C, s18)
                 state = ca.if_else(cycle_start, ca.DM.zeros(IMPEDANCE_STATE.size), state)
                 search = ca.if_else(cycle_start, ca.DM.zeros(N_LEGS), search)
-            state_new, _, _ = impedance_step_expr(state, err, dt, self.imp_params)
+            state_new, _, _ = impedance_step_expr(state, err, dt, gains["impedance"])
             state_new = ca.vertcat(s18 * state_new[:N_FOOT], s18 * state_new[N_FOOT:])  # swing legs: zero state
             dC_F = state_new[:N_FOOT]
             if spec.wt_force_correction:
                 F_n = ca.vertcat(*[ca.if_else(fin[3 * i + 2], F_meas[3 * i + 2], ca.inf) for i in range(N_LEGS)])
-                search = contact_search_step_expr(search, F_n, sup, dt, self.search_params)
+                search = contact_search_step_expr(search, F_n, sup, dt, gains["search"])
                 dC_F = dC_F + ca.vertcat(*[ca.vertcat(0, 0, search[i]) for i in range(N_LEGS)])
             else:
                 search = ca.DM.zeros(N_LEGS)
@@ -488,11 +589,14 @@ class _CorrectedTick:
             H_meas = ca.if_else(use_height, height, H_des)
             measured = ca.vertcat(tau[1], tau[2], H_meas, vtau[1], vtau[2], 0.0)
             target = ca.vertcat(tau_dir[1], tau_dir[2], H_des, 0.0, 0.0, 0.0)
-            _, _, dC_V, _ = virtual_model_expr(measured, target, feet_C, sup, self.com, self.vm_params)
+            _, _, dC_V, _ = virtual_model_expr(measured, target, feet_C, sup, self.com, gains["virtual_model"])
         else:
             dC_V = ca.DM.zeros(N_FOOT)
 
-        bits = 0
+        bits = _bit(
+            ca.logic_and(gains["bad"], ca.logic_not(_has(plan_status, TickStatus.PARAM_INVALID))),
+            TickStatus.PARAM_INVALID,
+        )
         if spec.force_correction:
             bits = bits + _bit(_any(ca.logic_not(fin)), SchemeStatus.FORCE_NONFINITE)
             bits = bits + _bit(qp_ok < 0.5, SchemeStatus.FORCE_QP_FALLBACK)
@@ -520,6 +624,14 @@ class _CorrectedTick:
         bits,
     ):
         """Memory, extra memory, joints and status of the tick; a held tick freezes everything."""
+        hold, J, status = self.merge_flags_expr(mem, extra, sens, st_b, J_c, st_c, bits)
+        return self.merge_assemble(
+            mem, extra, mem_b, hold, J, state_new, search, dC_V, F_des, normal, height, plane_ok, qp_mem_new
+        ) + (J, status)
+
+    def merge_flags_expr(self, mem, extra, sens, st_b, J_c, st_c, bits):
+        """``(hold, J, status)`` of the tick: it holds when either finish call held (IK failed or a
+        non-finite sensor); the joints sent are then the last ones."""
 
         def held(st):
             return ca.logic_or(_has(st, TickStatus.IK_FAILED), _has(st, TickStatus.SENSOR_NONFINITE))
@@ -531,7 +643,13 @@ class _CorrectedTick:
         J_prev = ca.if_else(kinematics.is_finite(J_prev), J_prev, self.J_nominal)
         J = ca.if_else(ca.logic_and(hold, ca.logic_not(held_c)), J_prev, J_c)
         status = st_c + _bit(ca.logic_and(held_b, ca.logic_not(held_c)), TickStatus.IK_FAILED) + bits
-        mem_out = ca.if_else(hold, mem, mem_b)
+        return hold, J, status
+
+    @staticmethod
+    def merge_assemble(mem, extra, mem_b, hold, J, state_new, search, dC_V, F_des, normal, height, plane_ok, qp_mem):
+        """``(memory', extra')``: the base plan's memory and the new extra memory, or on a hold the
+        previous ones (with the joints sent). SX or MX; in MX the selections are copies."""
+        mem_out = _select(hold, mem, mem_b)
         values = {
             "J_out": J,
             "impedance_correction": state_new[:N_FOOT],
@@ -542,9 +660,9 @@ class _CorrectedTick:
             "height": ca.if_else(plane_ok, height, SCHEME_MEMORY.get(extra, "height")),
             "contact_search": search,
         }
-        new = ca.vertcat(*[values[f.name] for f in SCHEME_MEMORY.fields[: len(values)]], qp_mem_new)
+        new = ca.vertcat(*[values[f.name] for f in SCHEME_MEMORY.fields[: len(values)]], qp_mem)
         held_extra = _replace(extra, SCHEME_MEMORY, "J_out", J)
-        return mem_out, ca.if_else(hold, held_extra, new), J, status
+        return mem_out, _select(hold, held_extra, new)
 
     # -- Functions ------------------------------------------------------------------------------
     def _sx(self, name, expr, *sizes):
@@ -553,23 +671,27 @@ class _CorrectedTick:
         outs = list(outs) if isinstance(outs, tuple) else [outs]
         return ca.Function(name, args, [ca.densify(o) for o in outs])
 
-    def _geometry_packed(self, mp, extra, sens):
+    def _geometry_packed(self, mp, extra, sens, par):
         feet_C, R, feet_W, sup, normal, com_W, height, plane_ok = self.geometry_expr(mp, extra, sens)
-        return ca.vertcat(feet_W, sup, normal, com_W), ca.vertcat(feet_C, R, normal, height, plane_ok)
+        qp_params = self.gains_expr(par)["force_qp"]
+        return ca.vertcat(feet_W, sup, normal, com_W, qp_params), ca.vertcat(feet_C, R, normal, height, plane_ok)
 
     @cached_property
     def _pieces(self):
         M, E, S, P = MEMORY.size, SCHEME_MEMORY.size, SENSORS.size, PARAMETERS.size
         n = self.spec.name.lower()
         return {
-            "subst": self._sx(f"{n}_substitute", self.substitute_expr, M, E, S, P),
-            "geom": self._sx(f"{n}_geometry", self._geometry_packed, M, E, S),
+            # scheme-independent names where the Function is (WFT's substitute folds at a cycle start)
+            "subst": self._sx(
+                f"{n if self.spec.wt_force_correction else 'scheme'}_substitute", self.substitute_expr, M, E, S, P
+            ),
+            "geom": self._sx("scheme_geometry", self._geometry_packed, M, E, S, P),
         }
 
     def _pre(self, mem, extra, sens, par):
         pc = self._pieces
-        mp, C_P, st = self.fns.plan(pc["subst"](mem, extra, sens, par), sens, par)
-        qp_in, geo = pc["geom"](mp, extra, sens)
+        mp, C_P, st = self.fns.plan(self._link(pc["subst"])(mem, extra, sens, par), sens, par)
+        qp_in, geo = self._link(pc["geom"])(mp, extra, sens, par)
         return [mp, C_P, st, qp_in, geo]
 
     def _post(self, mem, extra, sens, par, mp, C_P, st, geo, qp_out):
@@ -577,7 +699,7 @@ class _CorrectedTick:
         forces, qp_ok, qp_mem = QP_OUT.get(qp_out, "forces"), QP_OUT.get(qp_out, "ok"), QP_OUT.get(qp_out, "memory")
         start = self.cycle_start_expr(mem, sens, par) if self.spec.wt_force_correction else 0
         dC_F, dC_V, state_new, search, F_des, bits = self.corrections_expr(
-            mp, sens, par, extra, g["feet_C"], g["R"], g["height"], g["plane_ok"], forces, qp_ok, start
+            mp, sens, par, extra, g["feet_C"], g["R"], g["height"], g["plane_ok"], forces, qp_ok, start, st
         )
         mem_b, _, st_b = self.fns.finish(mp, C_P, st, self.substitute_expr(mem, extra, sens, par), sens, par)
         mem_c = _replace(mem, MEMORY, "J_cmd", SCHEME_MEMORY.get(extra, "J_out"))
@@ -647,13 +769,96 @@ class _CorrectedTick:
         """``post(memory, extra, sensors, parameters, memory_planned, C_P, plan_status, geometry, qp_out)
         -> memory', extra', J, status``: the corrections, the two finish calls, and the merge.
 
-        ``qp_out`` is :data:`QP_OUT`. Built in SX (the finish Function inlined) when ``finish``
-        allows it, else in MX (for example for an external, generated ``finish``).
+        ``qp_out`` is :data:`QP_OUT`. Built in SX (the finish Function inlined: the fastest to
+        evaluate in Python); for the code generator (``linked``) in MX, with the two finish calls
+        made to the generated finish, and the corrections and the merge as SX Functions of their own
+        (the same operations).
         """
+        if self.linked:
+            return self._post_linked()
         try:
             return self._post_function(ca.SX)
         except RuntimeError:  # pragma: no cover - a finish that cannot be evaluated in SX
             return self._post_function(ca.MX)
+
+    def _corrections_packed(self, mem, extra, sens, par, mp, C_P, st, geo, qp_out):
+        g = {f.name: GEOMETRY.get(geo, f.name) for f in GEOMETRY.fields}
+        forces, qp_ok = QP_OUT.get(qp_out, "forces"), QP_OUT.get(qp_out, "ok")
+        start = self.cycle_start_expr(mem, sens, par) if self.spec.wt_force_correction else 0
+        dC_F, dC_V, state_new, search, F_des, bits = self.corrections_expr(
+            mp, sens, par, extra, g["feet_C"], g["R"], g["height"], g["plane_ok"], forces, qp_ok, start, st
+        )
+        J_subst = self.substitute_joints_expr(mem, extra, sens, par)
+        return (
+            C_P + dC_F + dC_V,
+            J_subst,
+            state_new,
+            search,
+            dC_V,
+            F_des,
+            g["normal"],
+            g["height"],
+            g["plane_ok"],
+            bits,
+        )
+
+    def _post_linked(self) -> ca.Function:
+        M, E, S, P, n = MEMORY.size, SCHEME_MEMORY.size, SENSORS.size, PARAMETERS.size, self.spec.name.lower()
+        corrections = self._sx(
+            f"{n}_corrections", self._corrections_packed, M, E, S, P, M, N_FOOT, 1, GEOMETRY.size, QP_OUT.size
+        )
+        flags = self._link(self._sx("scheme_merge_flags", self.merge_flags_expr, M, E, S, 1, N_FOOT, 1, 1))
+        names = (
+            "memory",
+            "extra",
+            "sensors",
+            "parameters",
+            "memory_planned",
+            "C_P",
+            "plan_status",
+            "geometry",
+            "qp_out",
+        )
+        sizes = (M, E, S, P, M, N_FOOT, 1, GEOMETRY.size, QP_OUT.size)
+        ins = [ca.MX.sym(nm, k) for nm, k in zip(names, sizes, strict=True)]
+        mem, extra, sens, par, mp, C_P, st, _, qp_out = ins
+        C_corr, J_subst, state_new, search, dC_V, F_des, normal, height, plane_ok, bits = corrections(*ins)
+        subst = _replace(mem, MEMORY, "J_cmd", J_subst)
+        mem_c = _replace(mem, MEMORY, "J_cmd", SCHEME_MEMORY.get(extra, "J_out"))
+        mem_b, _, st_b = self.fns.finish(mp, C_P, st, subst, sens, par)
+        _, J_c, st_c = self.fns.finish(mp, C_corr, st, mem_c, sens, par)
+        hold, J, status = flags(mem, extra, sens, st_b, J_c, st_c, bits)
+        qp_mem = QP_OUT.get(qp_out, "memory")
+        mem_out, extra_out = self.merge_assemble(
+            mem, extra, mem_b, hold, J, state_new, search, dC_V, F_des, normal, height, plane_ok, qp_mem
+        )
+        return ca.Function(
+            f"{n}_post", ins, [mem_out, extra_out, J, status], list(names), ["memory_next", "extra_next", "J", "status"]
+        )
+
+    @cached_property
+    def memory_check(self) -> ca.Function:
+        """``scheme_memory_check(memory[SCHEME_TICK_MEMORY]) -> memory_safe, bad``: a non-finite
+        tick memory (base and extra) restarts from zeros (the check of the base tick's memory)."""
+        return tick_memory_check_function()
+
+    @cached_property
+    def tick(self) -> ca.Function:
+        """WV: ``<s>_tick(memory[SCHEME_TICK_MEMORY], sensors, parameters) -> memory', J[18], status``,
+        the whole tick on one memory vector (the memory check, :attr:`fused`, MEMORY_INVALID)."""
+        if self.spec.force_correction:
+            raise InvalidInputError(f"{self.spec.name} solves a QP in its tick: it is composed in C, not one Function")
+        mem = ca.MX.sym("memory", SCHEME_TICK_MEMORY.size)
+        sens, par = ca.MX.sym("sensors", SENSORS.size), ca.MX.sym("parameters", PARAMETERS.size)
+        safe, bad = self._link(self.memory_check)(mem)
+        m, e, J, st = self.fused(safe[: MEMORY.size], safe[MEMORY.size :], sens, par)
+        return ca.Function(
+            f"{self.spec.name.lower()}_tick",
+            [mem, sens, par],
+            [ca.vertcat(m, e), J, st + bad * int(TickStatus.MEMORY_INVALID)],
+            ["memory", "sensors", "parameters"],
+            ["memory_next", "J", "status"],
+        )
 
     @cached_property
     def fused(self) -> ca.Function:
@@ -685,6 +890,52 @@ def _tick(robot, spec: SchemeSpec, fns) -> _CorrectedTick:
     return _CACHE[key]
 
 
+def initial_extra(robot, sensors) -> np.ndarray:
+    """SCHEME_MEMORY before the first tick, from the measured joints (see
+    :func:`hexocp.control.controller.initial_memory`): ``J_out`` the measured joints (J_nominal when
+    one is not finite), ``normal`` up, the rest zeros (the impedance at rest, a cold QP start)."""
+    from .controller import _measured_joints
+
+    extra = np.zeros(SCHEME_MEMORY.size)
+    extra[SCHEME_MEMORY.slice("normal")] = [0.0, 0.0, 1.0]
+    extra[SCHEME_MEMORY.slice("J_out")] = _measured_joints(robot, sensors)
+    return extra
+
+
+def initial_extra_function(robot) -> ca.Function:
+    """``initial_extra(sensors[45]) -> extra[SCHEME_MEMORY]``: :func:`initial_extra` in CasADi."""
+    sens = ca.SX.sym("sensors", SENSORS.size)
+    J = SENSORS.get(sens, "J")
+    J = ca.if_else(kinematics.is_finite(J), J, ca.DM(np.asarray(robot.J_nominal, dtype=float).reshape(-1)))
+    extra = ca.SX.zeros(SCHEME_MEMORY.size)
+    extra[SCHEME_MEMORY.slice("normal")] = ca.DM([0.0, 0.0, 1.0])
+    extra[SCHEME_MEMORY.slice("J_out")] = J
+    return ca.Function("initial_extra", [sens], [ca.densify(extra)], ["sensors"], ["extra"])
+
+
+@lru_cache(maxsize=1)
+def tick_memory_check_function() -> ca.Function:
+    """``scheme_memory_check(memory[SCHEME_TICK_MEMORY]) -> memory_safe, bad`` (see
+    :func:`hexocp.control.controller.memory_check_function`)."""
+    return memory_check_function("scheme_memory_check", SCHEME_TICK_MEMORY.size)
+
+
+class _LinkedHalves:
+    """The ``plan`` and ``finish`` of a base scheme as calls of their generated files."""
+
+    def __init__(self, plan: ca.Function, finish: ca.Function):
+        self.plan, self.finish = plan, finish
+
+
+def linked_tick(robot, scheme: str, link, base_fns) -> _CorrectedTick:
+    """The :class:`_CorrectedTick` of ``scheme`` for the code generator: ``base_fns`` are the
+    base scheme's :class:`~hexocp.control.controller.StepFunctions` built with ``link``, whose
+    ``plan`` and ``finish`` the corrected halves call through ``link``."""
+    spec = SchemeSpec.of(scheme)
+    halves = _LinkedHalves(link(base_fns.plan), link(base_fns.finish))
+    return _CorrectedTick(robot, spec, halves, linked=True, link=link)
+
+
 # ---------------------------------------------------------------------------------------------
 # The controllers
 # ---------------------------------------------------------------------------------------------
@@ -713,10 +964,15 @@ class TickResult:
 
 _QP_FEET, _QP_SUPPORT = QP_IN.slice("feet"), QP_IN.slice("support")
 _QP_NORMAL, _QP_COM = QP_IN.slice("normal"), QP_IN.slice("com")
+_QP_PARAMS = QP_IN.slice("params")
 
 
 def _np(dm) -> np.ndarray:
-    """Dense column DM -> 1-D float array (``nonzeros`` is the fastest conversion)."""
+    """Dense column DM (or array) -> 1-D float array (``nonzeros`` is the fastest conversion of a DM)."""
+    if isinstance(dm, np.ndarray):
+        return dm.reshape(-1).astype(float, copy=False)
+    if isinstance(dm, (int, float)):
+        return np.array([float(dm)])
     return np.array(dm.nonzeros(), dtype=float)
 
 
@@ -737,39 +993,52 @@ class CorrectedController:
     Args:
         robot: the :class:`hexocp.model.robot.Robot`.
         parameters: a :class:`hexocp.presets.WalkingParameters` or a PARAMETERS vector.
-        spec: a :class:`SchemeSpec` with a correction on (resolved with the robot's inertia).
+        spec: a :class:`SchemeSpec` with a correction on.
         step_impl: an object with the base scheme's ``plan`` and ``finish`` CasADi Functions (the
             signatures of :class:`hexocp.control.controller.StepFunctions`); by default
             ``step_functions(robot, spec.base, spec.gait)``.
+        tick: another implementation of the whole tick ``(memory[SCHEME_TICK_MEMORY], sensors,
+            parameters) -> memory', J[18], status``, for example the generated C
+            (``hexocp.embedded.load().hexocp_wf_step``); the CasADi halves around Python OSQP by
+            default. With it, :attr:`force_status` is None (the C reports the QP through the
+            status bits only).
     """
 
-    def __init__(self, robot, parameters, spec: SchemeSpec, step_impl=None):
+    def __init__(self, robot, parameters, spec: SchemeSpec, step_impl=None, tick=None):
         if not isinstance(spec, SchemeSpec):
             raise InvalidInputError(f"spec must be a SchemeSpec, got {type(spec).__name__}")
         if not spec.corrected:
             raise InvalidInputError(f"scheme {spec.name} has no correction: use hexocp.control.controller.Controller")
         self.robot = robot
-        self.spec = spec.resolved(robot)
+        self.spec = spec
         self.scheme = self.spec.name
         self.parameters = _parameter_vector(parameters)
+        self.gains = scheme_gains(robot, self.parameters)  # raises for a gain out of range
+        self._tick_impl = tick
+        if tick is not None:  # the whole tick is given (e.g. the generated C): no CasADi halves to build
+            self._tick, self._qp = None, None
+            self.reset()
+            return
         fns = step_impl if step_impl is not None else step_functions(robot, self.spec.base, self.spec.gait)
         for name in ("plan", "finish"):
             if not isinstance(getattr(fns, name, None), ca.Function):
                 raise InvalidInputError(f"step_impl.{name} must be a casadi.Function, got {getattr(fns, name, None)!r}")
         self._tick = _tick(robot, self.spec, fns)
         if self.spec.force_correction:
-            self._qp = ForceQP(robot.total_mass, self.spec.force_qp, self.spec.solver)
-            self._qp_params = self._qp.params()
+            self._qp = ForceQP(robot.total_mass, settings=self.spec.solver)
             self._pre, self._post = self._tick.pre, self._tick.post
         else:
             self._qp = None
             self._fused = self._tick.fused
         self.reset()
 
-    def reset(self) -> None:
-        """Forget everything: the next tick starts from the sensors."""
-        self.memory = np.zeros(MEMORY.size)
-        self.extra = np.zeros(SCHEME_MEMORY.size)
+    def reset(self, sensors=None) -> None:
+        """Forget everything: the next tick starts from the sensors (with ``sensors``: the initial
+        memory of :func:`~hexocp.control.controller.initial_memory` and :func:`initial_extra`)."""
+        from .controller import initial_memory
+
+        self.memory = initial_memory(self.robot, sensors)
+        self.extra = np.zeros(SCHEME_MEMORY.size) if sensors is None else initial_extra(self.robot, sensors)
         self.status = 0
         self.force_status: ForceStatus | None = None
         self.force_iterations = 0
@@ -795,7 +1064,11 @@ class CorrectedController:
                 k = int(np.argwhere(~np.isfinite(arr))[0, 0])
                 raise InvalidInputError(f"{name}[{k}] = {arr[k]} is not finite")
         par = self.parameters
-        if self._qp is None:
+        if self._tick_impl is not None:
+            mem_all, J, status = self._tick_impl(np.concatenate([memory, extra]), sensors, par)
+            mem_all = np.asarray(mem_all, dtype=float).reshape(-1)
+            mem, ext, f_status, iters = mem_all[: MEMORY.size], mem_all[MEMORY.size :], None, 0
+        elif self._qp is None:
             mem, ext, J, status = self._fused(memory, extra, sensors, par)
             f_status, iters = None, 0
         else:
@@ -803,12 +1076,35 @@ class CorrectedController:
             q = _np(qp_in)
             qp_mem = np.asarray(extra, dtype=float)[_QPM]
             forces, qp_mem_new, f_status, iters, _ = self._qp.step(
-                qp_mem, q[_QP_FEET], q[_QP_SUPPORT], q[_QP_NORMAL], q[_QP_COM], self._qp_params
+                qp_mem, q[_QP_FEET], q[_QP_SUPPORT], q[_QP_NORMAL], q[_QP_COM], q[_QP_PARAMS]
             )
             f_status = ForceStatus(f_status)
             qp_out = np.concatenate([forces, [1.0 if f_status == ForceStatus.SOLVED else 0.0], qp_mem_new])
             mem, ext, J, status = self._post(memory, extra, sensors, par, mp, C_P, st, geo, qp_out)
         return TickResult(_np(mem), _np(ext), _np(J).reshape(N_LEGS, 3), int(_np(status)[0]), f_status, int(iters))
+
+    def evaluate_tick(self, memory, sensors, parameters=None) -> tuple[np.ndarray, np.ndarray, int]:
+        """The whole tick on one memory vector (:data:`SCHEME_TICK_MEMORY`), as the C tick composes it:
+        ``-> (memory', J[18], status)``.
+
+        A memory with a non-finite entry restarts from zeros with MEMORY_INVALID (the memory check
+        of :func:`tick_memory_check_function`) instead of raising; then :meth:`evaluate`.
+        ``parameters`` replace :attr:`parameters` for this call.
+        """
+        memory = np.asarray(memory, dtype=float).reshape(-1)
+        if memory.size != SCHEME_TICK_MEMORY.size:
+            raise InvalidInputError(f"memory must have {SCHEME_TICK_MEMORY.size} values, got {memory.size}")
+        safe, bad = tick_memory_check_function()(memory)
+        safe, bad = _np(safe), float(bad)
+        saved = self.parameters
+        if parameters is not None:
+            self.parameters = np.asarray(parameters, dtype=float).reshape(-1)
+        try:
+            r = self.evaluate(safe[: MEMORY.size], safe[MEMORY.size :], sensors)
+        finally:
+            self.parameters = saved
+        status = r.status + (int(TickStatus.MEMORY_INVALID) if bad > 0.5 else 0)
+        return np.concatenate([r.memory, r.extra]), r.J.reshape(-1), status
 
     def step(self, sensors) -> np.ndarray:
         """One tick: returns the joint targets (6, 3); ``self.status`` holds the status bits."""
@@ -839,7 +1135,7 @@ class CorrectedController:
         }
 
 
-def make_controller(robot, parameters, scheme: str, spec: SchemeSpec | None = None, step_impl=None):
+def make_controller(robot, parameters, scheme: str, spec: SchemeSpec | None = None, step_impl=None, tick=None):
     """The controller of one of the paper's :data:`SCHEMES`.
 
     Args:
@@ -850,6 +1146,7 @@ def make_controller(robot, parameters, scheme: str, spec: SchemeSpec | None = No
             ``name`` must be ``scheme``.
         step_impl: WO / WT: the step Function for :class:`~hexocp.control.controller.Controller`; the other
             schemes: an object with ``plan`` and ``finish`` Functions (:class:`CorrectedController`).
+        tick: the other schemes: a whole-tick implementation (:class:`CorrectedController`, ``tick``).
 
     Returns:
         :class:`hexocp.control.controller.Controller` for WO and WT, :class:`CorrectedController` otherwise.
@@ -867,7 +1164,7 @@ def make_controller(robot, parameters, scheme: str, spec: SchemeSpec | None = No
     if not spec.corrected:
         step = step_impl if step_impl is not None else step_functions(robot, spec.base, spec.gait).step
         return Controller(robot, parameters, spec.base, step=step)
-    return CorrectedController(robot, parameters, spec, step_impl)
+    return CorrectedController(robot, parameters, spec, step_impl, tick)
 
 
 def status_names(status: int) -> list[str]:
@@ -881,10 +1178,18 @@ __all__ = [
     "SCHEMES",
     "SCHEME_ERROR_BITS",
     "SCHEME_MEMORY",
+    "SCHEME_TICK_MEMORY",
     "CorrectedController",
+    "SchemeGains",
     "SchemeSpec",
     "SchemeStatus",
     "TickResult",
+    "initial_extra",
+    "initial_extra_function",
+    "linked_tick",
     "make_controller",
+    "gains_ok_expr",
+    "scheme_gains",
     "status_names",
+    "tick_memory_check_function",
 ]

@@ -101,6 +101,23 @@ def body_inertia(robot) -> tuple[float, np.ndarray]:
     return float(total.mass), np.asarray(total.inertia, dtype=float)
 
 
+def axis_inertia(robot) -> np.ndarray:
+    """The inertia of the three virtual axes ``[I_yy, I_xx, m]`` (pitch, roll, height) [kg m^2, kg m^2, kg]."""
+    mass, inertia = body_inertia(robot)
+    return np.array([inertia[1, 1], inertia[0, 0], mass])
+
+
+def axis_gains_expr(inertia, frequency, damping_ratio):
+    """``[k_pitch, d_pitch, k_roll, d_roll, k_height, d_height]`` of natural frequencies ``frequency``
+    [Hz] and damping ratios ``damping_ratio`` on the axis inertias ``inertia`` (:func:`axis_inertia`):
+    ``k = I w^2``, ``d = 2 zeta w I`` with ``w = 2 pi f`` (numbers or CasADi)."""
+    out = []
+    for a in range(3):
+        w = 2 * np.pi * frequency[a]
+        out += [inertia[a] * w**2, 2 * damping_ratio[a] * w * inertia[a]]
+    return ca.vertcat(*out)
+
+
 def _positive(name, value, allow_zero=False) -> float:
     v = float(value)
     if not np.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
@@ -139,29 +156,20 @@ class VirtualModelSpec:
             object.__setattr__(self, name, _positive(name, getattr(self, name)))
 
     @classmethod
-    def from_inertia(cls, robot, frequency_hz: float = 3.0, damping_ratio: float = 1.0, **kwargs) -> VirtualModelSpec:
+    def from_inertia(cls, robot, frequency_hz=3.0, damping_ratio=1.0, **kwargs) -> VirtualModelSpec:
         """Gains ``k = I w_n^2``, ``d = 2 zeta w_n I`` from the URDF inertia (pitch I_yy, roll I_xx, height m).
 
         Args:
             robot: the :class:`hexocp.model.robot.Robot`.
-            frequency_hz: natural frequency f_n of each virtual axis [Hz].
-            damping_ratio: zeta [-].
+            frequency_hz: natural frequency f_n of each virtual axis [Hz]: one value, or three
+                (pitch, roll, height).
+            damping_ratio: zeta [-]: one value, or three.
             **kwargs: ``leg_stiffness``, ``max_correction``, ``distribution_eps``.
         """
-        f = _positive("frequency_hz", frequency_hz)
-        z = _positive("damping_ratio", damping_ratio)
-        mass, inertia = body_inertia(robot)
-        w = 2 * np.pi * f
-        Ixx, Iyy = inertia[0, 0], inertia[1, 1]
-        return cls(
-            k_pitch=Iyy * w**2,
-            d_pitch=2 * z * w * Iyy,
-            k_roll=Ixx * w**2,
-            d_roll=2 * z * w * Ixx,
-            k_height=mass * w**2,
-            d_height=2 * z * w * mass,
-            **kwargs,
-        )
+        f = [_positive("frequency_hz", v) for v in np.broadcast_to(np.asarray(frequency_hz, dtype=float), (3,))]
+        z = [_positive("damping_ratio", v, True) for v in np.broadcast_to(np.asarray(damping_ratio, dtype=float), (3,))]
+        k = np.asarray(axis_gains_expr(ca.DM(axis_inertia(robot)), ca.DM(f), ca.DM(z))).reshape(-1)
+        return cls(*(float(v) for v in k), **kwargs)
 
     def params(self) -> np.ndarray:
         """The :data:`VIRTUAL_MODEL_PARAMS` vector."""
@@ -279,6 +287,8 @@ def virtual_model(measured, target, feet, support, com, spec: VirtualModelSpec):
 
 
 __all__ = [
+    "axis_gains_expr",
+    "axis_inertia",
     "BODY_STATE",
     "VIRTUAL_MODEL_PARAMS",
     "VirtualModelSpec",

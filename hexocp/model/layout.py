@@ -17,12 +17,23 @@ from ..exceptions import InvalidInputError
 
 @dataclass(frozen=True)
 class Field:
-    """One named slice of a flat vector."""
+    """One named slice of a flat vector.
+
+    Attributes:
+        default: the field's value when none is given (a tuple of ``size`` numbers), or None for a
+            field that must always be given.
+    """
 
     name: str
     size: int
     unit: str
     doc: str = ""
+    default: tuple[float, ...] | None = None
+
+    def __post_init__(self):
+        if self.default is not None:
+            d = tuple(float(v) for v in np.broadcast_to(np.asarray(self.default, dtype=float), (self.size,)))
+            object.__setattr__(self, "default", d)
 
 
 @dataclass(frozen=True)
@@ -70,12 +81,19 @@ class VectorLayout:
         return {f.name: vector[self.slice(f.name)].copy() for f in self.fields}
 
     def describe(self) -> list[dict]:
-        """Manifest entry: name, offset, size, unit and doc of each field."""
+        """Manifest entry: name, offset, size, unit, doc (and default) of each field."""
         out, start = [], 0
         for f in self.fields:
-            out.append({"name": f.name, "offset": start, "size": f.size, "unit": f.unit, "doc": f.doc})
+            entry = {"name": f.name, "offset": start, "size": f.size, "unit": f.unit, "doc": f.doc}
+            if f.default is not None:
+                entry["default"] = list(f.default)
+            out.append(entry)
             start += f.size
         return out
+
+    def defaults(self) -> dict[str, np.ndarray]:
+        """``{name: default}`` of the fields that have one."""
+        return {f.name: np.array(f.default) for f in self.fields if f.default is not None}
 
 
 #: Sensor vector of one tick (45 values).
@@ -90,7 +108,31 @@ SENSORS = VectorLayout(
     ),
 )
 
-#: Walking parameters of one tick (12 values; paper Tables 2 and 5, Eq. 19).
+#: Gains of the corrected schemes WF, WV, WFV and WFT (WO and WT ignore them), run-time inputs of
+#: their ticks with the documented defaults of hexocp.control.schemes (module docstring, "Gains").
+GAIN_FIELDS = (
+    Field("imp_stiffness", 3, "N/m", "foot impedance (WF, WFV, WFT): stiffness K per axis [x, y, z] of C", 1e5),
+    Field("imp_damping", 3, "N s/m", "foot impedance: damping D per axis", 2e4),
+    Field("imp_mass", 3, "kg", "foot impedance: virtual mass M per axis (0: first-order model)", 0.0),
+    Field("imp_max_correction", 1, "m", "foot impedance: saturation of each correction component", 0.05),
+    Field("search_contact_force", 1, "N", "contact search (WFT): normal force of a foot on the ground", 500.0),
+    Field("search_speed", 1, "m/s", "contact search: lowering speed with no force", 0.1),
+    Field("search_max_extension", 1, "m", "contact search: largest extension", 0.05),
+    Field("vm_frequency", 3, "Hz", "virtual model (WV, WFV): natural frequency of [pitch, roll, height]", 3.0),
+    Field("vm_damping_ratio", 3, "-", "virtual model: damping ratio of [pitch, roll, height]", 1.0),
+    Field("vm_leg_stiffness", 1, "N/m", "virtual model: k_leg, the foot moves by -dF / k_leg", 5e5),
+    Field("vm_max_correction", 1, "m", "virtual model: saturation of each vertical correction", 0.05),
+    Field("vm_distribution_eps", 1, "-", "virtual model: relative damping of the force distribution", 1e-6),
+    Field("qp_mu", 1, "-", "force QP (WF, WFV, WFT): friction coefficient of the pyramid", 0.5),
+    Field("qp_f_min", 1, "N", "force QP: lower bound of a support leg's normal force", 100.0),
+    Field("qp_f_max", 1, "N", "force QP: upper bound of a support leg's normal force", 20000.0),
+    Field("qp_w_normal", 1, "1/N^2", "force QP: weight of the squared normal forces", 1.0),
+    Field("qp_w_tangential", 1, "1/N^2", "force QP: weight of the squared tangential forces", 1.0),
+    Field("qp_regularisation", 1, "1/N^2", "force QP: weight of |f - f_prev|^2", 1e-3),
+)
+
+#: Walking parameters of one tick (paper Tables 2 and 5, Eq. 19), then the gains of the corrected
+#: schemes (GAIN_FIELDS); PARAMETERS.size values.
 PARAMETERS = VectorLayout(
     "parameters",
     (
@@ -104,6 +146,7 @@ PARAMETERS = VectorLayout(
         Field("tau_dir", 3, "rad", "desired attitude [yaw, pitch, roll]"),
         Field("T_r", 1, "s", "attitude adjustment time (Eq. 19)"),
         Field("dt", 1, "s", "sample time"),
+        *GAIN_FIELDS,
     ),
 )
 
@@ -125,4 +168,4 @@ def as_parameters(params) -> np.ndarray:
     return as_vector(params, PARAMETERS.size, "params (PARAMETERS layout)")
 
 
-__all__ = ["Field", "PARAMETERS", "SENSORS", "VectorLayout", "as_parameters", "as_vector"]
+__all__ = ["Field", "GAIN_FIELDS", "PARAMETERS", "SENSORS", "VectorLayout", "as_parameters", "as_vector"]

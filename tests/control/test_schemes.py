@@ -7,12 +7,14 @@ response can be derived by hand. On ticks with no support change the previous ti
 are used instead (cheaper; the error then also holds their change over one tick, a few N).
 """
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from kinematic_world import KinematicWorld, kabsch
 
 from hexocp.control.controller import MEMORY, Controller, TickStatus, search_depth
-from hexocp.control.force import ForceQPSpec, ForceStatus
+from hexocp.control.force import ForceStatus
 from hexocp.control.schemes import (
     SCHEME_ERROR_BITS,
     SCHEME_MEMORY,
@@ -24,7 +26,7 @@ from hexocp.control.schemes import (
     status_names,
 )
 from hexocp.exceptions import InvalidInputError
-from hexocp.model.layout import SENSORS
+from hexocp.model.layout import PARAMETERS, SENSORS
 from hexocp.model.rotations import euler_zyx, rotation_matrix
 from hexocp.presets import WalkingParameters, load_preset
 from hexocp.stage2.gait import GaitSpec, gait_state
@@ -170,7 +172,7 @@ def test_bad_specs_are_rejected(robot):
         SchemeSpec(base="WT", virtual_model_correction=True)  # WT + virtual model is not one of the paper's
     with pytest.raises(InvalidInputError, match="base='WX'"):
         SchemeSpec(base="WX")
-    with pytest.raises(InvalidInputError, match="parameters must have 12 values"):
+    with pytest.raises(InvalidInputError, match=f"parameters must have {PARAMETERS.size} values"):
         make_controller(robot, np.zeros(5), "WF")
     ctl = make_controller(robot, load_preset("table2"), "WF")
     with pytest.raises(InvalidInputError, match="sensors must have 45 values"):
@@ -377,8 +379,8 @@ def test_bad_memory_is_rejected(robot):
 
 def test_force_qp_failure_falls_back(robot):
     """f_max = 200 N per foot cannot carry 24.5 kN: the QP fails, the error is zero, the status says so."""
-    spec = SchemeSpec.of("WF", gait=GAIT, force_qp=ForceQPSpec(f_min=100.0, f_max=200.0))
-    ctl = make_controller(robot, load_preset("table2"), "WF", spec)
+    params = replace(load_preset("table2"), gains={"qp_f_min": 100.0, "qp_f_max": 200.0})  # run-time gains
+    ctl = make_controller(robot, params, "WF", SchemeSpec.of("WF", gait=GAIT))
     J = robot.J_nominal.copy()
     for _ in range(3):
         J = ctl.step(pack(J=J, forces=np.tile([0.0, 0.0, 4000.0], 6)))
@@ -438,7 +440,7 @@ def test_wv_attitude_error_rotates_the_body_back(robot, axis, tau, vtau):
     """
     wv, J_wv = _first_tick(robot, "WV", tau, vtau)
     _, J_wo = _first_tick(robot, "WO", tau, vtau)
-    vm = wv.spec.virtual_model
+    vm = wv.gains.virtual_model
     P_wv, P_wo = robot.fk(J_wv), robot.fk(J_wo)
     R, _, _ = kabsch(P_wv, P_wo)  # WV body attitude relative to the WO body (= the measured attitude)
     turned = euler_zyx(R)
@@ -478,7 +480,7 @@ def test_wv_height_error_lifts_the_body(robot):
     stance = robot.fk(robot.J_nominal)
     stance[:, 2] += 0.01
     J = wv.step(pack(J=robot.ik(stance)))
-    vm = wv.spec.virtual_model
+    vm = wv.gains.virtual_model
     dz = wv.corrections["virtual_model"][:, 2]
     np.testing.assert_allclose(dz, -vm.k_height * 0.01 / (6 * vm.leg_stiffness), rtol=1e-5)
     np.testing.assert_allclose(robot.fk(J)[:, 2] - stance[:, 2], dz, atol=1e-12)
@@ -501,7 +503,7 @@ def test_wv_closed_loop_statics_on_the_kinematic_world(robot):
         J = ctl.step(pack(tau=world.attitude, J=J))
         assert ctl.ok, status_names(ctl.status)
         world.apply(J, np.ones(6, bool))
-    vm = ctl.spec.virtual_model
+    vm = ctl.gains.virtual_model
     g = vm.k_pitch / (vm.leg_stiffness * 9.0)
     assert world.attitude[1] == pytest.approx(beta0 / (1 + g), rel=1e-3)
     assert abs(world.attitude[2]) < 1e-9 and abs(world.attitude[0]) < 1e-9
