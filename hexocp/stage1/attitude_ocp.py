@@ -300,7 +300,11 @@ def chain_function(robot) -> ca.Function:
     J = ca.vertcat(*[leg_ik(robot, i, _reach_guard(robot, i, C_P[i, :].T))[0] for i in range(N_LEGS)])  # Eq. (2)
     Jdot = ca.jtimes(J, ca.vertcat(tau, Q), ca.vertcat(vtau, V))
     return ca.Function(
-        "ocp_chain", [tau, Q, vtau, V, W0], [J, Jdot], ["tau", "W_Q", "vtau", "W_V", "W_P0"], ["J", "Jdot"]
+        "ocp_chain",
+        [tau, Q, vtau, V, W0],
+        [J, Jdot],
+        ["tau", "W_Q", "vtau", "W_V", "W_P0"],
+        ["J", "Jdot"],
     )
 
 
@@ -322,6 +326,10 @@ def _unpack(p):
     return out
 
 
+#: The support mask in the NLP parameter vector (:func:`_unpack`).
+_PARAM_SUPPORT = slice(30, 36)
+
+
 def _tree_max(terms):
     while len(terms) > 1:
         terms = [ca.fmax(terms[j], terms[j + 1]) if j + 1 < len(terms) else terms[j] for j in range(0, len(terms), 2)]
@@ -341,47 +349,93 @@ def _ks_expr(h, rho):
     return M + ca.log(S) / rho, [ej * inv for ej in e]
 
 
-def trajectory_terms(robot, spec: AttitudeOCPSpec, x, p):
-    """Normalised joint positions and velocities at the sample times (symbolic).
-
-    Returns:
-        ``(pos, vel, sup)``: lists over samples m of (6, 3) SX matrices ``(J - J_min)/range`` and
-        ``Jdot / Jdot_max``, and the 6 symbolic support flags ``support_i > 0.5``.
-    """
+def _sample_expr(robot, spec: AttitudeOCPSpec, x, p, sigma):
+    """Normalised joint positions ``(J - J_min)/range`` and velocities ``Jdot / Jdot_max`` (6, 3) at
+    the sample time ``sigma T`` (Eqs. 8, 4-5, 42, 2)."""
     q = _unpack(p)
     tau_end = x[0:3]
     T = x[3] if spec.free_T_r else q["T_nom"]
     coeffs = coeffs_expr(q["tau_ini"], q["vtau_ini"], q["atau_ini"], tau_end, T)  # Eq. (8)
-    chain = chain_function(robot)
     lo, rng = ca.DM(robot.J_min), ca.DM(robot.J_max - robot.J_min)
     vmax = ca.DM(robot.Jdot_max)
-    pos, vel = [], []
+    t = sigma * T
+    tau_t, vtau_t, _ = eval_expr(coeffs, t)  # Eqs. (4)-(5)
+    V = q["v_world"]
+    J, Jdot = chain_function(robot)(tau_t, V * t, vtau_t, V, q["W_P0"])  # Eqs. (42), (2)
+    return (_legs(J) - lo) / rng, _legs(Jdot) / vmax
+
+
+@lru_cache(maxsize=16)
+def sample_functions(robot, spec: AttitudeOCPSpec) -> tuple[ca.Function, ca.Function]:
+    """The per-sample kernels of the NLP, called (never inlined) once per sample so that the
+    generated C holds each once:
+
+    * ``ocp_sample(x, p, sigma) -> pos[18], vel[18]``: :func:`_sample_expr` flattened leg-major;
+    * ``ocp_sample_jac(x, p, sigma) -> pos, vel, dpos[18 x n_x], dvel[18 x n_x]``: with their
+      Jacobians with respect to x (CasADi's AD).
+    """
+    x, p, sigma = ca.SX.sym("x", spec.n_x), ca.SX.sym("p", N_PARAM), ca.SX.sym("sigma")
+    pos, vel = (_flat(m) for m in _sample_expr(robot, spec, x, p, sigma))
+    opts = {"never_inline": True}
+    names = ["x", "p", "sigma"]
+    value = ca.Function("ocp_sample", [x, p, sigma], [pos, vel], names, ["pos", "vel"], opts)
+    jac = ca.Function(
+        "ocp_sample_jac",
+        [x, p, sigma],
+        ca.cse([pos, vel, ca.jacobian(pos, x), ca.jacobian(vel, x)]),
+        names,
+        ["pos", "vel", "dpos", "dvel"],
+        opts,
+    )
+    return value, jac
+
+
+def trajectory_terms(robot, spec: AttitudeOCPSpec, x, p, jacobian: bool = False):
+    """Normalised joint positions and velocities at the sample times (symbolic).
+
+    Returns:
+        ``(pos, vel, sup)``: lists over samples m of (6, 3) SX matrices ``(J - J_min)/range`` and
+        ``Jdot / Jdot_max``, and the 6 symbolic support flags ``support_i > 0.5``. With
+        ``jacobian``, also ``(dpos, dvel)``: lists over samples of their (18, n_x) Jacobians with
+        respect to x (rows leg-major).
+    """
+    q = _unpack(p)
+    value, jac = sample_functions(robot, spec)
+    pos, vel, dpos, dvel = [], [], [], []
     for sigma in spec.sample_fractions():
-        t = sigma * T
-        tau_t, vtau_t, _ = eval_expr(coeffs, t)  # Eqs. (4)-(5)
-        V = q["v_world"]
-        J, Jdot = chain(tau_t, V * t, vtau_t, V, q["W_P0"])  # Eqs. (42), (2)
-        pos.append((_legs(J) - lo) / rng)
-        vel.append(_legs(Jdot) / vmax)
+        if jacobian:
+            P, V, dP, dV = jac(x, p, sigma)
+            dpos.append(dP)
+            dvel.append(dV)
+        else:
+            P, V = value(x, p, sigma)
+        pos.append(_legs(P))
+        vel.append(_legs(V))
     sup = [q["support"][i] > 0.5 for i in range(N_LEGS)]
-    return pos, vel, sup
+    return (pos, vel, sup, (dpos, dvel)) if jacobian else (pos, vel, sup)
 
 
-def kind_values(robot, spec: AttitudeOCPSpec, x, p):
+def kind_values(robot, spec: AttitudeOCPSpec, x, p, jacobian: bool = False):
     """The normalised values of each kind of constraint term, over legs and samples (symbolic).
 
     Returns:
         ``(values, flags, lb, ub)``: ``values[k]`` is a list of 6 N SX scalars for the kinds
         k = 0..5 (positions of Jx, Jz, Jtheta, then their velocities), ordered sample-major then
-        leg; ``flags`` the matching support flags; ``lb[k], ub[k]`` the bounds of kind k.
+        leg; ``flags`` the matching support flags; ``lb[k], ub[k]`` the bounds of kind k. With
+        ``jacobian``, also ``dvalues``: ``dvalues[k][j]`` the (1, n_x) gradient of ``values[k][j]``.
     """
-    pos, vel, sup = trajectory_terms(robot, spec, x, p)
+    out = trajectory_terms(robot, spec, x, p, jacobian)
+    pos, vel, sup = out[:3]
     values = [[M_[i, k] for M_ in source for i in range(N_LEGS)] for source in (pos, vel) for k in range(3)]
     flags = [sup[i] for _ in range(spec.N) for i in range(N_LEGS)]
     m, f = spec.margin, spec.velocity_factor
     lb = [m] * 3 + [-f] * 3
     ub = [1 - m] * 3 + [f] * 3
-    return values, flags, lb, ub
+    if not jacobian:
+        return values, flags, lb, ub
+    dpos, dvel = out[3]
+    dvalues = [[D[3 * i + k, :] for D in source for i in range(N_LEGS)] for source in (dpos, dvel) for k in range(3)]
+    return values, flags, lb, ub, dvalues
 
 
 #: KS row layouts: each row is a list of (kind, side) pairs, kind 0..5 (positions of Jx, Jz,
@@ -422,57 +476,162 @@ def constraint_expr(robot, spec: AttitudeOCPSpec, x, p):
         return ca.vertcat(*rows), np.array(lbg), np.array(ubg)
     rows = []
     for row in KS_GROUPS[spec.ks_groups]:
-        rows.append(_ks_expr([t[0] for t in _row_terms(values, flags, lb, ub, row)], spec.ks_rho)[0])
+        h = [t[0] for t in _row_terms(values, flags, lb, ub, row)]
+        rows.append(_ks_kernels(len(h), spec.ks_rho)[0](ca.vertcat(*h)))
     return ca.vertcat(*rows), np.full(len(rows), -np.inf), np.zeros(len(rows))
+
+
+@lru_cache(maxsize=16)
+def _ks_kernels(n: int, rho: float) -> tuple[ca.Function, ca.Function, ca.Function]:
+    """The kernels of one KS row of ``n`` terms, called (never inlined) once per row, so that the
+    generated C holds each once:
+
+    * ``ocp_ks_value_<n>(h[n]) -> KS`` (:func:`_ks_expr`);
+    * ``ocp_ks_grad_<n>(h[n], flags[n], side[n], dv[n x 3]) -> KS, grad[1 x 3]``: the row's gradient
+      ``sum_j side_j w_j dv_j`` (relaxed terms, ``flags_j = 0``, have no weight);
+    * ``ocp_ks_hess_<n>(H[3 x 3], h, flags, side, dv, lam) -> H'``: ``H`` plus the row's Gauss-Newton
+      term ``rho max(lam, 0) (sum_j w_j dv_j^T dv_j - grad^T grad)``.
+    """
+    h, fl, side, dv = ca.SX.sym("h", n), ca.SX.sym("flags", n), ca.SX.sym("side", n), ca.SX.sym("dv", n, 3)
+    H_in, lam = ca.SX.sym("H", 3, 3), ca.SX.sym("lam")
+    G, w = _ks_expr([h[j] for j in range(n)], rho)
+    grad, H, lam_r = 0, H_in, ca.fmax(lam, 0)
+    for j in range(n):
+        wj = ca.if_else(fl[j], w[j], 0)
+        grad = grad + side[j] * wj * dv[j, :]
+        H = H + rho * lam_r * wj * (dv[j, :].T @ dv[j, :])
+    H = H - rho * lam_r * (grad.T @ grad)
+    opts = {"never_inline": True}
+    return (
+        ca.Function(f"ocp_ks_value_{n}", [h], [G], ["h"], ["ks"], opts),
+        ca.Function(
+            f"ocp_ks_grad_{n}", [h, fl, side, dv], [G, grad], ["h", "flags", "side", "dv"], ["ks", "grad"], opts
+        ),
+        ca.Function(
+            f"ocp_ks_hess_{n}",
+            [H_in, h, fl, side, dv, lam],
+            [H],
+            ["H", "h", "flags", "side", "dv", "lam"],
+            ["H_out"],
+            opts,
+        ),
+    )
+
+
+def _term_layout(spec: AttitudeOCPSpec):
+    """Where the terms of each KS row come from: per row, the (kind, side) of its terms in order,
+    and their indices into the stacked sample outputs ``[pos_1; vel_1; pos_2; vel_2; ...]`` (36 per
+    sample; term j of kind k is leg ``i = j % 6`` of sample ``m = j // 6``)."""
+    rows = []
+    for row in KS_GROUPS[spec.ks_groups]:
+        idx, legs, ks, sides = [], [], [], []
+        for k, side in row:
+            for j in range(spec.N * N_LEGS):
+                m, i = divmod(j, N_LEGS)
+                idx.append(36 * m + (0 if k < 3 else 18) + 3 * i + k % 3)
+                legs.append(i)
+                ks.append(k)
+                sides.append(side)
+        rows.append((idx, legs, ks, sides))
+    return rows
+
+
+def _ks_rows_mx(robot, spec: AttitudeOCPSpec, x, p, jacobian: bool):
+    """Per KS row, its terms gathered in MX from the sample kernels: ``(h, flags, side, dv)`` with
+    ``h = v - ub`` (upper side) or ``lb - v`` (lower side) where the leg supports, else -1, and with
+    ``jacobian`` the rows ``dv`` of dv/dx (else None). Each is one index list over the stacked
+    sample outputs, so that the kernels get their vectors by pointer."""
+    value, jac = sample_functions(robot, spec)
+    vals, dvals = [], []
+    for sigma in spec.sample_fractions():
+        if jacobian:
+            P, V, dP, dV = jac(x, p, sigma)
+            dvals += [dP, dV]
+        else:
+            P, V = value(x, p, sigma)
+        vals += [P, V]
+    vals = ca.vertcat(*vals)
+    dvals = ca.vertcat(*dvals) if jacobian else None
+    sup = p[_PARAM_SUPPORT] > 0.5
+    m, fv = spec.margin, spec.velocity_factor
+    lb, ub = [m] * 3 + [-fv] * 3, [1 - m] * 3 + [fv] * 3
+    out = []
+    for idx, legs, ks, sides in _term_layout(spec):
+        v, fl = vals[idx], sup[legs]
+        parts, start = [], 0
+        while start < len(idx):  # one run per (kind, side) of the row
+            k, side = ks[start], sides[start]
+            stop = start
+            while stop < len(idx) and (ks[stop], sides[stop]) == (k, side):
+                stop += 1
+            vk = v[start:stop]
+            parts.append(vk - ub[k] if side > 0 else lb[k] - vk)
+            start = stop
+        h = ca.if_else(fl, ca.vertcat(*parts), _RELAXED)
+        out.append((h, fl, ca.DM([float(sd) for sd in sides]), dvals[idx, :] if jacobian else None))
+    return out
+
+
+def sqp_problem(robot, spec: AttitudeOCPSpec) -> dict:
+    """The NLP of the online ``sqpmethod``: :func:`nlp` itself with the exact Hessian; with the
+    Gauss-Newton Hessian (custom derivatives, :func:`_ks_derivative_functions`) the same f and g in
+    MX, calling the sample and KS kernels (the same values, a smaller generated C)."""
+    prob, _, _ = nlp(robot, spec)
+    if spec.hessian == "exact":
+        return prob
+    x, p = ca.MX.sym("x", spec.n_x), ca.MX.sym("p", N_PARAM)
+    cost = ca.Function("ocp_cost_value", [prob["x"], prob["p"]], [prob["f"]])
+    rows = [_ks_kernels(h.numel(), spec.ks_rho)[0](h) for h, _, _, _ in _ks_rows_mx(robot, spec, x, p, False)]
+    return {"x": x, "p": p, "f": cost(x, p), "g": ca.vertcat(*rows)}
 
 
 def _ks_derivative_functions(robot, spec: AttitudeOCPSpec, prob):
     """Custom ``jac_fg`` and Gauss-Newton ``hess_lag`` of sqpmethod for the KS rows.
 
-    The values v_j and their Jacobian ``dv/dx`` come from CasADi's AD of the chain; the KS rows'
-    gradients are ``sum_j w_j dh_j/dx`` (chain rule through the softmax weights, written out to
-    skip AD through the max shift). The Hessian keeps the objective's and the KS outer part,
+    The values v_j and their Jacobian ``dv/dx`` come from CasADi's AD of the chain (the kernel
+    ``ocp_sample_jac`` of :func:`sample_functions`); the KS rows' gradients are ``sum_j w_j dh_j/dx``
+    (chain rule through the softmax weights, written out to skip AD through the max shift). The
+    Hessian keeps the objective's and the KS outer part,
 
         ``H = lam_f d2f + rho sum_r lam_r (sum_j w_rj dh_j dh_j^T - dKS_r dKS_r^T)``,
 
     a weighted covariance, positive semi-definite for ``lam_r >= 0`` (clipped), and drops the
     curvature of the joint map itself (``sum_r lam_r sum_j w_rj d2h_j``).
+
+    Both are MX Functions that call the sample and KS kernels and pass them their vectors by
+    pointer (gathered with one index list per row), so that the generated C stays small.
     """
-    x, p = prob["x"], prob["p"]
-    values, flags, lb, ub = kind_values(robot, spec, x, p)
-    n = len(flags)
-    Jv = ca.jacobian(ca.vertcat(*[v for vk in values for v in vk]), x)
+    x_sx, p_sx, f_sx = prob["x"], prob["p"], prob["f"]
+    lam_f_sx = ca.SX.sym("lam_f")
+    cost = ca.Function("ocp_cost", [x_sx, p_sx], [f_sx, ca.gradient(f_sx, x_sx)])
+    cost_hess = ca.Function("ocp_cost_hess", [x_sx, p_sx, lam_f_sx], [ca.densify(lam_f_sx * ca.hessian(f_sx, x_sx)[0])])
     groups = KS_GROUPS[spec.ks_groups]
-    lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", len(groups))
+    x, p = ca.MX.sym("x", spec.n_x), ca.MX.sym("p", N_PARAM)
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", len(groups))
+    f, grad_f = cost(x, p)
+    H = cost_hess(x, p, lam_f)
     rows, grads = [], []
-    H = lam_f * ca.hessian(prob["f"], x)[0]
-    for r, row in enumerate(groups):
-        terms = _row_terms(values, flags, lb, ub, row)
-        G, w = _ks_expr([t[0] for t in terms], spec.ks_rho)
-        grad, lam_r = 0, ca.fmax(lam_g[r], 0)
-        for (_, fl, k, j, side), wj in zip(terms, w, strict=True):
-            wj = ca.if_else(fl, wj, 0)
-            dv = Jv[k * n + j, :]
-            grad = grad + side * wj * dv
-            H = H + spec.ks_rho * lam_r * wj * (dv.T @ dv)
-        H = H - spec.ks_rho * lam_r * (grad.T @ grad)
+    for r, (h, fl, side, dv) in enumerate(_ks_rows_mx(robot, spec, x, p, jacobian=True)):
+        _, ks_grad, ks_hess = _ks_kernels(h.numel(), spec.ks_rho)
+        G, grad = ks_grad(h, fl, side, dv)
+        H = ks_hess(H, h, fl, side, dv, lam_g[r])
         rows.append(G)
         grads.append(grad)
-    f = prob["f"]
     jac_fg = ca.Function(
         "nlp_jac_fg",
         [x, p],
-        ca.cse([f, ca.gradient(f, x), ca.vertcat(*rows), ca.vertcat(*grads)]),
+        [f, grad_f, ca.vertcat(*rows), ca.vertcat(*grads)],
         ["x", "p"],
         ["f", "grad_f_x", "g", "jac_g_x"],
     )
     H = ca.triu(H) + ca.triu(H, False).T  # symmetric from the upper triangle
     names, out = ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"]
-    full = ca.Function("nlp_hess_l_active", [x, p, lam_f, lam_g], [ca.cse(ca.densify(H))], names, out)
+    full = ca.Function("nlp_hess_l_active", [x, p, lam_f, lam_g], [ca.densify(H)], names, out)
     # no KS row active (every multiplier 0, as at most cycle starts of the closed loop): the Hessian
     # is the objective's, and a Switch skips the joint-map Jacobian that the full form recomputes
-    H0 = lam_f * ca.hessian(f, x)[0]
-    inactive = ca.Function("nlp_hess_l_inactive", [x, p, lam_f, lam_g], [ca.densify(H0)], names, out)
+    H0 = lam_f_sx * ca.hessian(f_sx, x_sx)[0]
+    lam_g_sx = ca.SX.sym("lam_g", len(groups))
+    inactive = ca.Function("nlp_hess_l_inactive", [x_sx, p_sx, lam_f_sx, lam_g_sx], [ca.densify(H0)], names, out)
     switch = ca.Function.if_else("nlp_hess_l_switch", inactive, full)
     mx = [ca.MX.sym(n, full.sparsity_in(i)) for i, n in enumerate(names)]
     none_active = ca.mmax(ca.fmax(mx[3], 0)) == 0
@@ -656,8 +815,7 @@ def sqp_options(robot, spec: AttitudeOCPSpec) -> dict:
 @lru_cache(maxsize=16)
 def sqp_solver(robot, spec: AttitudeOCPSpec) -> ca.Function:
     """The one-iteration ``sqpmethod`` (qrqp) nlpsol of the online Function."""
-    prob, _, _ = nlp(robot, spec)
-    return ca.nlpsol("attitude_ocp_sqp", "sqpmethod", prob, sqp_options(robot, spec))
+    return ca.nlpsol("attitude_ocp_sqp", "sqpmethod", sqp_problem(robot, spec), sqp_options(robot, spec))
 
 
 @lru_cache(maxsize=16)

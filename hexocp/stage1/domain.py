@@ -285,42 +285,73 @@ def _axis_forms(tau, D):
     return forms
 
 
-def _term(coef, trig):
-    if isinstance(coef, (int, float)) and coef == 0:
-        return 0
-    return trig * coef
-
-
 def _inside_at(boxes, free, forms_k, cd, sd):
-    """All support legs inside at ``cos(d) = cd``, ``sin(d) = sd``."""
-    feet = [[e[j] + _term(a[j], cd) + _term(b[j], sd) for j in range(3)] for e, a, b in forms_k]
+    """All support legs inside at ``cos(d) = cd``, ``sin(d) = sd`` (every foot ``e + cd a + sd b``)."""
+    feet = [[e[j] + cd * a[j] + sd * b[j] for j in range(3)] for e, a, b in forms_k]
     return _all_inside(boxes, free, feet)
 
 
-def _first_root(boxes, free, forms_k, sign):
+def _first_root(inside, sign):
     """First root of g on the side ``sign`` (+1/-1) [rad]: bracket scan, then bisection.
 
-    The bisection tracks ``cos`` and ``sin`` of the inner end by exact rotations through the
-    constant half-widths, so it needs no trigonometric call.
+    ``inside(cd, sd)`` is 1 where every support leg is inside at ``cos(d) = cd``, ``sin(d) = sd``.
+    ``sign`` may be symbolic (a kernel serves both sides). The bisection tracks ``cos`` and ``sin``
+    of the inner end by exact rotations through the constant half-widths, so it needs no
+    trigonometric call.
     """
     outside = []
     for j in range(1, GRID_STEPS + 1):
-        d = sign * j * GRID_STEP
-        outside.append(ca.logic_not(_inside_at(boxes, free, forms_k, np.cos(d), np.sin(d))))
-    lim = sign * SEARCH_LIMIT  # inner end of the first bracket that ends outside
-    a, ca_, sa_ = ca.SX(lim), ca.SX(np.cos(lim)), ca.SX(np.sin(lim))
+        d = j * GRID_STEP  # cos is even and sin odd: the point sign * d
+        outside.append(ca.logic_not(inside(np.cos(d), sign * np.sin(d))))
+    lim = SEARCH_LIMIT  # inner end of the first bracket that ends outside
+    a, ca_, sa_ = sign * lim, ca.SX(np.cos(lim)), sign * np.sin(lim)
     found = 0
     for j in range(GRID_STEPS, 0, -1):
-        d, o = sign * (j - 1) * GRID_STEP, outside[j - 1]
-        a, ca_, sa_ = a + o * (d - a), ca_ + o * (np.cos(d) - ca_), sa_ + o * (np.sin(d) - sa_)
+        d, o = (j - 1) * GRID_STEP, outside[j - 1]
+        a, ca_, sa_ = a + o * (sign * d - a), ca_ + o * (np.cos(d) - ca_), sa_ + o * (sign * np.sin(d) - sa_)
         found = ca.logic_or(found, o)
     for n in range(BISECTION_STEPS):
         half = GRID_STEP / 2 ** (n + 1)
         ch, sh = np.cos(half), sign * np.sin(half)
         cm, sm = ca_ * ch - sa_ * sh, sa_ * ch + ca_ * sh  # cos, sin of a + sign half
-        ins = _inside_at(boxes, free, forms_k, cm, sm)
+        ins = inside(cm, sm)
         a, ca_, sa_ = a + ins * (sign * half), ca_ + ins * (cm - ca_), sa_ + ins * (sm - sa_)
-    return ca.if_else(found, a, lim)
+    return ca.if_else(found, a, sign * lim)
+
+
+#: Values of one axis' foot forms ``(e, a, b)`` of the six legs, flattened (leg-major).
+_FORM_SIZE = 6 * 9
+
+
+def _flat_forms(forms_k):
+    return ca.vertcat(*[v for e, a, b in forms_k for v in (*e, *a, *b)])
+
+
+def _unflat_forms(v):
+    return [
+        ([v[9 * i + j] for j in range(3)], [v[9 * i + 3 + j] for j in range(3)], [v[9 * i + 6 + j] for j in range(3)])
+        for i in range(6)
+    ]
+
+
+@lru_cache(maxsize=8)
+def _domain_kernels(robot) -> tuple[ca.Function, ca.Function]:
+    """The two kernels of :func:`domain_expr`, called (never inlined) so that the generated C holds
+    each once: ``domain_inside(forms[54], free[6], cd, sd) -> ok`` (every support leg inside at one
+    rotation) and ``domain_first_root(forms[54], free[6], sign) -> bound`` (one side of one axis)."""
+    boxes = [_leg_box(leg, -MARGIN_TOL) for leg in robot.legs]
+    forms, free = ca.SX.sym("forms", _FORM_SIZE), ca.SX.sym("free", 6)
+    cd, sd, sign = ca.SX.sym("cd"), ca.SX.sym("sd"), ca.SX.sym("sign")
+    fk = _unflat_forms(forms)
+    ok = _inside_at(boxes, [free[i] for i in range(6)], fk, cd, sd)
+    inside = ca.Function(
+        "domain_inside", [forms, free, cd, sd], [ok], ["forms", "free", "cd", "sd"], ["ok"], {"never_inline": True}
+    )
+    root = _first_root(lambda c, s: inside(forms, free, c, s), sign)
+    first_root = ca.Function(
+        "domain_first_root", [forms, free, sign], [root], ["forms", "free", "sign"], ["bound"], {"never_inline": True}
+    )
+    return inside, first_root
 
 
 def domain_expr(robot, tau_ini, J, support, v_world, T_r):
@@ -334,17 +365,18 @@ def domain_expr(robot, tau_ini, J, support, v_world, T_r):
         T_r: adjustment time [s].
     """
     tau, Jm, v, T, free, pre, start_ok = _inputs(robot, tau_ini, J, support, v_world, T_r)
-    boxes = [_leg_box(leg, -MARGIN_TOL) for leg in robot.legs]
     R0 = rot_zyx_vec(tau)
     P0 = fk_expr(robot, Jm)  # Eq. (1), once per leg
     WQ = v * T  # Eq. (11)
     D = [R0 @ P0[i, :].T - WQ for i in range(6)]  # W_P_i0 - W_Q (Eq. 41)
-    forms = _axis_forms(tau, D)
-    g0_ok = _inside_at(boxes, free, forms[1], 1.0, 0.0)  # no attitude change
+    forms = [_flat_forms(f) for f in _axis_forms(tau, D)]
+    inside, first_root = _domain_kernels(robot)
+    free_v = ca.vertcat(*free)
+    g0_ok = inside(forms[1], free_v, 1.0, 0.0)  # no attitude change
     status = ca.if_else(pre != 0, pre, ca.if_else(ca.logic_and(start_ok, g0_ok), 0, int(DomainStatus.EMPTY)))
     ok = status == 0
-    dmin = ca.vertcat(*[_first_root(boxes, free, forms[k], -1) for k in range(3)])
-    dmax = ca.vertcat(*[_first_root(boxes, free, forms[k], +1) for k in range(3)])
+    dmin = ca.vertcat(*[first_root(forms[k], free_v, -1) for k in range(3)])
+    dmax = ca.vertcat(*[first_root(forms[k], free_v, +1) for k in range(3)])
     return ca.cse(ca.if_else(ok, dmin, 0)), ca.cse(ca.if_else(ok, dmax, 0)), status
 
 
@@ -362,6 +394,7 @@ def _domain_function_cached(robot) -> ca.Function:
         [out[0:3], out[3:6], out[6]],
         ["tau_ini", "J", "support", "v_world", "T_r"],
         ["dmin", "dmax", "status"],
+        {"never_inline": True},  # a call in the controller's cycle start: the generated C holds it once
     )
 
 
@@ -388,18 +421,10 @@ def check_times() -> np.ndarray:
     return np.arange(1, N_CHECK + 1) / N_CHECK
 
 
-def safe_target_expr(robot, tau_ini, vtau_ini, atau_ini, tau_dir, J, support, v_world, T_r):
-    """Symbolic safe target ``(tau_safe (3), scale, status)``.
-
-    ``tau_safe = tau_ini + s (tau_dir - tau_ini)`` with s = 1 if that passes, otherwise the result
-    of :data:`SCALE_STEPS` bisection steps on [0, 1] (a passing s, within 1/256 of a failing one).
-    A scale s passes when, along the Eq. (8) polynomial from ``(tau_ini, vtau_ini, atau_ini)`` to
-    ``tau_ini + s (tau_dir - tau_ini)`` over ``T_r``, every support leg keeps a normalised margin of at
-    least :data:`SAFE_MARGIN` at ``t_m = m T_r / N_CHECK`` (m = 1..8), with the support feet
-    ``C_P_i(t) = R(tau(t))^T (W_P_i0 - W_V t)`` (Eq. 42). If even s = 0 fails, ``s = 0`` and the
-    status is UNSAFE_AT_ZERO_SCALE; on any other non-OK status ``s = 0`` and ``tau_safe = tau_ini``
-    (zeros if an input is not finite).
-    """
+def _safe_prepare_expr(robot, tau_ini, vtau_ini, atau_ini, tau_dir, J, support, v_world, T_r):
+    """What every scale test of :func:`safe_target_expr` reads: ``(tau, Dtau, checks, free, pre,
+    start_ok)`` with ``checks`` a list over the check times of ``(p, q, feet_w)``, the attitude
+    ``p + s q`` of the scale s and the support feet in W at that time."""
     tau, Jm, v, T, free, pre, start_ok = _inputs(
         robot, tau_ini, J, support, v_world, T_r, extra=(vtau_ini, atau_ini, tau_dir)
     )
@@ -408,7 +433,6 @@ def safe_target_expr(robot, tau_ini, vtau_ini, atau_ini, tau_dir, J, support, v_
     at = ca.if_else(finite, atau_ini, ca.DM.zeros(3))
     Dtau = ca.if_else(finite, tau_dir, tau) - tau
     Tpos = ca.fmax(T, 1e-6)
-    boxes = [_leg_box(leg, SAFE_MARGIN) for leg in robot.legs]
     zero = ca.DM.zeros(3)
     c_free = normalised_coeffs(tau, vt, at, tau, Tpos)  # Eq. (8) with tau_dir = tau_ini
     c_unit = normalised_coeffs(zero, zero, zero, Dtau, Tpos)  # the part linear in tau_dir - tau_ini
@@ -419,18 +443,23 @@ def safe_target_expr(robot, tau_ini, vtau_ini, atau_ini, tau_dir, J, support, v_
     for sig in check_times():
         p = sum(c_free[k] * sig**k for k in range(7))
         q = sum(c_unit[k] * sig**k for k in range(7))
-        checks.append((p, q, [Wi - v * (T * sig) for Wi in W0]))
+        checks.append((p, q, ca.vertcat(*[Wi - v * (T * sig) for Wi in W0])))
+    return tau, Dtau, checks, ca.vertcat(*free), pre, start_ok
+
+
+def _safe_search(check, tau, Dtau, checks, free, pre, start_ok):
+    """The scale search of :func:`safe_target_expr` on the prepared quantities (SX or MX):
+    ``check(p, q, feet_w, free, s)`` is :func:`_safe_kernel`."""
 
     def passes(s):
         out = None
         for p, q, feet_w in checks:
-            RT = rot_zyx_vec(p + s * q).T
-            ok = _all_inside(boxes, free, [RT @ Wi for Wi in feet_w])
+            ok = check(p, q, feet_w, free, s)
             out = ok if out is None else ca.logic_and(out, ok)
         return out
 
     ok0, ok1 = passes(0), passes(1)
-    a = ca.SX(0)
+    a = 0
     for n in range(SCALE_STEPS):
         half = 0.5 ** (n + 1)
         a = a + passes(a + half) * half
@@ -444,21 +473,58 @@ def safe_target_expr(robot, tau_ini, vtau_ini, atau_ini, tau_dir, J, support, v_
     return tau + s * Dtau, s, status
 
 
+def safe_target_expr(robot, tau_ini, vtau_ini, atau_ini, tau_dir, J, support, v_world, T_r):
+    """Symbolic safe target ``(tau_safe (3), scale, status)``.
+
+    ``tau_safe = tau_ini + s (tau_dir - tau_ini)`` with s = 1 if that passes, otherwise the result
+    of :data:`SCALE_STEPS` bisection steps on [0, 1] (a passing s, within 1/256 of a failing one).
+    A scale s passes when, along the Eq. (8) polynomial from ``(tau_ini, vtau_ini, atau_ini)`` to
+    ``tau_ini + s (tau_dir - tau_ini)`` over ``T_r``, every support leg keeps a normalised margin of at
+    least :data:`SAFE_MARGIN` at ``t_m = m T_r / N_CHECK`` (m = 1..8), with the support feet
+    ``C_P_i(t) = R(tau(t))^T (W_P_i0 - W_V t)`` (Eq. 42). If even s = 0 fails, ``s = 0`` and the
+    status is UNSAFE_AT_ZERO_SCALE; on any other non-OK status ``s = 0`` and ``tau_safe = tau_ini``
+    (zeros if an input is not finite).
+    """
+    prepared = _safe_prepare_expr(robot, tau_ini, vtau_ini, atau_ini, tau_dir, J, support, v_world, T_r)
+    return _safe_search(_safe_kernel(robot), *prepared)
+
+
+@lru_cache(maxsize=8)
+def _safe_kernel(robot) -> ca.Function:
+    """``safe_check(p[3], q[3], feet_w[18], free[6], s) -> ok``: every support leg keeps
+    :data:`SAFE_MARGIN` at one check time of the scale ``s`` (attitude ``p + s q``, feet ``feet_w`` in
+    W); called, never inlined, so that the generated C holds it once."""
+    boxes = [_leg_box(leg, SAFE_MARGIN) for leg in robot.legs]
+    p, q, feet_w = ca.SX.sym("p", 3), ca.SX.sym("q", 3), ca.SX.sym("feet_w", 18)
+    free, s = ca.SX.sym("free", 6), ca.SX.sym("s")
+    RT = rot_zyx_vec(p + s * q).T
+    ok = _all_inside(boxes, [free[i] for i in range(6)], [RT @ feet_w[3 * i : 3 * i + 3] for i in range(6)])
+    return ca.Function(
+        "safe_check", [p, q, feet_w, free, s], [ok], ["p", "q", "feet_w", "free", "s"], ["ok"], {"never_inline": True}
+    )
+
+
 @lru_cache(maxsize=8)
 def _safe_target_function_cached(robot) -> ca.Function:
-    names = ["tau_ini", "vtau_ini", "atau_ini", "tau_dir"]
-    vecs = [ca.SX.sym(n, 3) for n in names]
-    J = ca.SX.sym("J", 18)
-    support = ca.SX.sym("support", 6)
-    v_world = ca.SX.sym("v_world", 3)
-    T_r = ca.SX.sym("T_r")
-    out = ca.cse(ca.vertcat(*safe_target_expr(robot, *vecs, J, support, v_world, T_r)))
+    names = ["tau_ini", "vtau_ini", "atau_ini", "tau_dir", "J", "support", "v_world", "T_r"]
+    sizes = [3, 3, 3, 3, 18, 6, 3, 1]
+    sx = [ca.SX.sym(n, k) for n, k in zip(names, sizes, strict=True)]
+    tau, Dtau, checks, free, pre, start_ok = _safe_prepare_expr(robot, *sx)
+    outs = [tau, Dtau, *[v for c in checks for v in c], free, pre, start_ok]
+    prepare = ca.Function("safe_prepare", sx, ca.cse(outs))
+    # the search in MX: its 80 calls of the kernel pass the prepared vectors by pointer
+    mx = [ca.MX.sym(n, k) for n, k in zip(names, sizes, strict=True)]
+    o = prepare(*mx)
+    n = len(checks)
+    checks_mx = [tuple(o[2 + 3 * m + j] for j in range(3)) for m in range(n)]
+    tau_safe, scale, status = _safe_search(_safe_kernel(robot), o[0], o[1], checks_mx, *o[2 + 3 * n :])
     return ca.Function(
         "safe_target",
-        [*vecs, J, support, v_world, T_r],
-        [out[0:3], out[3], out[4]],
-        [*names, "J", "support", "v_world", "T_r"],
+        mx,
+        [tau_safe, scale, status],
+        names,
         ["tau_safe", "scale", "status"],
+        {"never_inline": True},  # called in the controller's cycle start: the generated C holds it once
     )
 
 

@@ -173,7 +173,7 @@ def events_expr(spec: GaitSpec, t, dt, T, lam):
 
 
 def gait_function(spec: GaitSpec | None = None) -> ca.Function:
-    """``gait(t, params[12]) -> support[6], phase[6], t_swing[6], t_support[6], liftoff[6], touchdown[6], status``.
+    """``gait(t, params) -> support[6], phase[6], t_swing[6], t_support[6], liftoff[6], touchdown[6], status``.
 
     ``t`` is the gait clock [s]; T, lam and dt are read from the PARAMETERS layout. ``liftoff`` /
     ``touchdown`` are 1 at the first tick of a swing / support phase (state change since t - dt).

@@ -151,7 +151,7 @@ def support_expr(W_P0, tau, W_Q):
 
 
 def displacement_function() -> ca.Function:
-    """``support_displacement(slope[3], params[12], t_r) -> W_Q[3], W_V[3], twist[3]`` (Eqs. 35, 39, 40).
+    """``support_displacement(slope[3], params[PARAMETERS], t_r) -> W_Q[3], W_V[3], twist[3]`` (Eqs. 35, 39, 40).
 
     ``twist = [vx, vy, omega]`` [m/s, m/s, rad/s] of Eq. (35); ``params`` is the PARAMETERS layout.
     """

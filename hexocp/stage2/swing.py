@@ -258,7 +258,7 @@ def _fallback(robot) -> np.ndarray:
 
 
 def swing_plan_function(robot, scheme: str = "WT") -> ca.Function:
-    """``swing_plan_<wt|wo>(C_P1[18], tau[3], slope[3], params[12]) -> coeffs[7x18], t3, status[6]``.
+    """``swing_plan_<wt|wo>(C_P1[18], tau[3], slope[3], params[PARAMETERS]) -> coeffs[7x18], t3, status[6]``.
 
     All six legs are planned (fixed work); the controller keeps the columns ``3i..3i+2`` of the
     legs that lift off at this tick. ``coeffs`` are normalised (``a_k = c_k / t3^k``).
@@ -268,14 +268,12 @@ def swing_plan_function(robot, scheme: str = "WT") -> ca.Function:
     tau, slope = ca.SX.sym("tau", 3), ca.SX.sym("slope", 3)
     params = ca.SX.sym("params", PARAMETERS.size)
     fallback = _fallback(robot)
+    kernel = _plan_leg_kernel(scheme)
     cols, status, t3 = [], [], None
     for i, leg in enumerate(robot.legs):
-        out = plan_leg_expr(
-            ca.DM(leg.l), leg.L1, C_P1[3 * i : 3 * i + 3], tau, slope, params, ca.DM(fallback[i]), scheme
-        )
-        cols.append(out["coeffs"])
-        status.append(out["status"])
-        t3 = out["t3"]
+        coeffs, t3, st = kernel(ca.DM(leg.l), leg.L1, ca.DM(fallback[i]), C_P1[3 * i : 3 * i + 3], tau, slope, params)
+        cols.append(coeffs)
+        status.append(st)
     return ca.Function(
         f"swing_plan_{scheme.lower()}",
         [C_P1, tau, slope, params],
@@ -321,10 +319,28 @@ def swing_eval_function(scheme: str = "WT") -> ca.Function:
 
 
 @cache
+def _plan_leg_kernel(scheme: str) -> ca.Function:
+    """``swing_plan_leg_<wt|wo>(l, L1, p_fallback, C_P1, tau, slope, params) -> coeffs[7x3], t3, status``:
+    one leg of :func:`swing_plan_function`, called (never inlined) so that the generated C holds it once."""
+    l, L1, fb = ca.SX.sym("l", 3), ca.SX.sym("L1"), ca.SX.sym("p_fallback", 3)
+    C_P1, tau, slope = ca.SX.sym("C_P1", 3), ca.SX.sym("tau", 3), ca.SX.sym("slope", 3)
+    params = ca.SX.sym("params", PARAMETERS.size)
+    out = plan_leg_expr(l, L1, C_P1, tau, slope, params, fb, scheme)
+    return ca.Function(
+        f"swing_plan_leg_{scheme.lower()}",
+        [l, L1, fb, C_P1, tau, slope, params],
+        [out["coeffs"], out["t3"], out["status"]],
+        ["l", "L1", "p_fallback", "C_P1", "tau", "slope", "params"],
+        ["coeffs", "t3", "status"],
+        {"never_inline": True},
+    )
+
+
+@cache
 def swing_leg_plan_function(scheme: str = "WT") -> ca.Function:
     """Per-leg plan with the geometry as inputs (robot independent).
 
-    ``swing_leg_plan(l[3], L1, p_fallback[3], C_P1[3], tau[3], slope[3], params[12])
+    ``swing_leg_plan(l[3], L1, p_fallback[3], C_P1[3], tau[3], slope[3], params[PARAMETERS])
     -> coeffs[7x3], t3, status, p1, v1, a1, p2, p3, v3, a3``.
     """
     scheme = _check_scheme(scheme)

@@ -235,7 +235,7 @@ def test_function_signatures_for_codegen(robot):
     ]
     assert [g.size1_in(i) for i in range(g.n_in())] == [3, 3, 3, 3, 18, 6, 3, 1]
     assert [g.name_out(i) for i in range(g.n_out())] == ["tau_safe", "scale", "status"]
-    assert isinstance(f, ca.Function) and f.is_a("SXFunction") and g.is_a("SXFunction")
+    assert isinstance(f, ca.Function) and f.is_a("SXFunction") and g.is_a("MXFunction")  # MX: calls its kernel
 
 
 def test_numeric_wrapper_rejects_bad_input_with_the_value(robot):
