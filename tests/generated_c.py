@@ -73,7 +73,11 @@ def _step_inputs(robot, fail_after=0.0, cycle_start=False):
         tau=[0, 0.01, 0], vtau=np.zeros(3), atau=np.zeros(3), J=robot.J_nominal.reshape(-1), foot_force=np.zeros(18)
     )
     parameters = PARAMETERS.pack(
-        S_x=0.3, S_y=0.0, S_theta=0.0, T=2.0, lam=0.75, h=0.15, H=1.3, tau_dir=np.zeros(3), T_r=0.8, dt=1e-3
+        {
+            **PARAMETERS.defaults(),
+            **dict(S_x=0.3, S_y=0.0, S_theta=0.0, T=2.0, lam=0.75, h=0.15, H=1.3, tau_dir=np.zeros(3), T_r=0.8),
+            "dt": 1e-3,
+        }
     )
     return (np.array([0.0 if not cycle_start else 1999.0, fail_after, 0.0, 0.0]), sensors, parameters)
 

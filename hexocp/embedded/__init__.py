@@ -16,15 +16,16 @@ Usage::
     J = lib.hexocp_ik(P)           # NumPy in, NumPy out
 """
 
-from .build import build_object, build_shared, default_dir
+from .build import build_objects, build_shared, build_static, default_dir
 from .codegen import check, generate, render
 from .loader import CFunction, GeneratedLibrary, load
 
 __all__ = [
     "CFunction",
     "GeneratedLibrary",
-    "build_object",
+    "build_objects",
     "build_shared",
+    "build_static",
     "check",
     "default_dir",
     "generate",

@@ -1,21 +1,35 @@
 """Compiling the generated C: the compiler, the project's flags, and a build cache keyed by hash.
 
-:func:`build_object` / :func:`build_shared` compile ``<dir>/hexocp.c`` once per source hash and
-flags, into ``<dir>/build/`` (git-ignored for ``solvers/``) or the user cache.
+A generated folder holds one C source per function (``manifest.json``, ``sources``), each with
+the flags of its group: ``generated`` (CasADi: the strict flags and ``-Wno-unused-parameter``),
+``strict`` (hand-written and template C) and ``osqp`` (OSQP's own sources, see :mod:`.force_qp`).
+:func:`build_objects` compiles each source once per content hash (of the source, every header of
+the folder, and the command), two at a time, into ``<dir>/build/`` (git-ignored for ``solvers/``)
+or the user cache. :func:`build_static` archives them (a program links only the objects it calls),
+:func:`build_shared` links them into the shared library that :func:`hexocp.embedded.load` opens.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import shlex
 import shutil
 import subprocess
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ..exceptions import CodegenError
 from .options import GENERATED_EXTRA_FLAGS, LIB_NAME, STRICT_FLAGS
+
+#: Compile jobs at once (the development and CI machines have two cores).
+JOBS = 2
+#: Flags of the host builds (the shared library that Python loads, and the archive the tests link):
+#: position independent code, and 16 memories for each composed tick, since several loaded
+#: libraries (ctypes opens one copy per path) check out one each (:mod:`.ticks`).
+HOST_FLAGS = ("-fPIC", "-DHEXOCP_TICK_MAX_MEM=16")
 
 
 def repo_root() -> Path:
@@ -53,6 +67,19 @@ def require_compiler() -> list[str]:
     return cc
 
 
+def group_flags(group: str) -> tuple[str, ...]:
+    """The warning flags of a source group (``generated``, ``strict`` or ``osqp``)."""
+    if group == "strict":
+        return STRICT_FLAGS
+    if group == "generated":
+        return (*STRICT_FLAGS, *GENERATED_EXTRA_FLAGS)
+    if group == "osqp":
+        from .force_qp import OSQP_FLAGS
+
+        return OSQP_FLAGS
+    raise CodegenError(f"unknown source group {group!r}")
+
+
 def compile_command(
     sources: Sequence[Path],
     output: Path,
@@ -75,9 +102,9 @@ def compile_command(
     return cmd
 
 
-def run_compiler(cmd: Sequence[str]) -> None:
-    """Run a compiler command; :class:`CodegenError` with its output if it fails."""
-    proc = subprocess.run(list(cmd), capture_output=True, text=True)
+def run_compiler(cmd: Sequence[str], cwd=None) -> None:
+    """Run a compiler command (in ``cwd``); :class:`CodegenError` with its output if it fails."""
+    proc = subprocess.run(list(cmd), capture_output=True, text=True, cwd=cwd)
     if proc.returncode != 0:
         raise CodegenError(f"compilation failed ({shlex.join(cmd)}):\n{proc.stdout}{proc.stderr}")
 
@@ -97,45 +124,129 @@ def build_dir(directory: Path) -> Path:
     return base
 
 
-def _sources(directory: Path) -> tuple[Path, Path]:
-    src, hdr = directory / f"{LIB_NAME}.c", directory / f"{LIB_NAME}.h"
-    if not src.is_file() or not hdr.is_file():
-        raise CodegenError(f"{src} / {hdr} not found: run `hexocp codegen --out {directory}` first")
-    return src, hdr
+def read_manifest(directory: Path) -> dict:
+    """The ``manifest.json`` of a generated folder."""
+    path = Path(directory) / "manifest.json"
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise CodegenError(f"cannot read {path}: {exc}; run `hexocp codegen --out {directory}` first") from exc
 
 
-def _atomic_build(target: Path, cmd_for: Callable[[Path], list[str]]) -> Path:
+def sources(directory: Path) -> list[tuple[Path, str]]:
+    """``[(source, flags group)]`` of a generated folder, from its manifest."""
+    directory = Path(directory)
+    out = [(directory / s["path"], s["flags"]) for s in read_manifest(directory)["sources"]]
+    missing = [str(p) for p, _ in out if not p.is_file()]
+    if missing:
+        raise CodegenError(f"{missing[:3]} not found: run `hexocp codegen --out {directory}` first")
+    return out
+
+
+def include_dirs(directory: Path) -> list[Path]:
+    """The include directories of a generated folder (from its manifest)."""
+    directory = Path(directory)
+    return [directory / d for d in read_manifest(directory).get("include_dirs", ["."])]
+
+
+def _headers_digest(directory: Path) -> bytes:
+    h = hashlib.sha256()
+    for inc in include_dirs(directory):
+        for p in sorted(inc.glob("*.h")):
+            h.update(p.name.encode())
+            h.update(hashlib.sha256(p.read_bytes()).digest())
+    return h.digest()
+
+
+def _atomic_build(target: Path, cmd_for: Callable[[Path], list[str]], cwd=None) -> Path:
     """Run ``cmd_for(tmp)`` and move ``tmp`` to ``target`` (safe against concurrent builds)."""
     if not target.is_file():
-        tmp = target.with_name(f"{target.name}.{os.getpid()}.tmp")
-        run_compiler(cmd_for(tmp))
+        tmp = target.with_name(f"{target.name}.{os.getpid()}.{id(cmd_for)}.tmp")
+        run_compiler(cmd_for(tmp.resolve()), cwd=cwd)
         os.replace(tmp, target)
     return target
 
 
-def build_object(directory=None, opt: str = "-O2", cache_dir=None) -> Path:
-    """Compile ``<dir>/hexocp.c`` (position independent) once per source hash and flags.
+def build_objects(
+    directory=None,
+    opt: str = "-O2",
+    cache_dir=None,
+    *,
+    cc: Sequence[str] | None = None,
+    extra: Sequence[str] = HOST_FLAGS,
+    jobs: int = JOBS,
+) -> list[Path]:
+    """Compile every source of ``directory`` (default ``solvers/``) once per content hash.
 
     Args:
-        directory: the generated folder (default ``solvers/``).
         opt: optimisation flag.
-        cache_dir: where to keep the object (default ``<dir>/build/``, else the user cache).
+        cache_dir: where the objects go (default ``<dir>/build/``, else the user cache).
+        cc: the compiler command (default :func:`require_compiler`), e.g. a cross compiler.
+        extra: more flags for every source (:data:`HOST_FLAGS` by default).
+        jobs: compilations at once.
+
+    Returns:
+        The object files, in the order of the manifest's sources.
     """
     directory = Path(directory) if directory is not None else default_dir()
-    src, hdr = _sources(directory)
-    cc = require_compiler()
-    flags = [*STRICT_FLAGS, *GENERATED_EXTRA_FLAGS, opt, "-fPIC"]
-    h = hashlib.sha256()
-    for part in (src.read_bytes(), hdr.read_bytes(), shlex.join([*cc, *flags]).encode()):
-        h.update(hashlib.sha256(part).digest())
+    cc = list(cc) if cc is not None else require_compiler()
+    # relative paths, compiled in the folder: the command, the cache key and the objects do not
+    # depend on where the folder is (solvers/ and a fresh generation share one cache)
+    incs = [f"-I{d}" for d in read_manifest(directory).get("include_dirs", ["."])]
+    headers = _headers_digest(directory)
     cache = Path(cache_dir) if cache_dir is not None else build_dir(directory)
+    cache = cache / "obj"
     cache.mkdir(parents=True, exist_ok=True)
-    obj = cache / f"{LIB_NAME}-{h.hexdigest()[:16]}.o"
-    return _atomic_build(obj, lambda tmp: [*cc, *flags, f"-I{directory}", "-c", str(src), "-o", str(tmp)])
+
+    def one(item):
+        src, group = item
+        rel = src.relative_to(directory).as_posix()
+        cmd = [*cc, *group_flags(group), opt, *extra, *incs, "-c", rel]
+        h = hashlib.sha256(src.read_bytes() + headers + shlex.join(cmd).encode()).hexdigest()[:16]
+        obj = cache / f"{src.stem}-{h}.o"
+        return _atomic_build(obj, lambda tmp: [*cmd, "-o", str(tmp)], cwd=directory)
+
+    items = sources(directory)
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        return list(pool.map(one, items))
+
+
+def _archive_name(objects: Sequence[Path], stem: str, suffix: str) -> str:
+    h = hashlib.sha256("\n".join(p.name for p in objects).encode()).hexdigest()[:16]
+    return f"{stem}-{h}{suffix}"
+
+
+def build_static(directory=None, opt: str = "-O2", cache_dir=None, **kwargs) -> Path:
+    """The static library ``lib<hexocp>-<hash>.a`` of every object (built once)."""
+    objects = build_objects(directory, opt, cache_dir, **kwargs)
+    lib = objects[0].parent.parent / _archive_name(objects, f"lib{LIB_NAME}", ".a")
+    ar = shutil.which("ar")
+    if ar is None:
+        raise CodegenError("`ar` not found: cannot archive the objects")
+    return _atomic_build(lib, lambda tmp: [ar, "rcs", str(tmp), *map(str, objects)])
 
 
 def build_shared(directory=None, opt: str = "-O2", cache_dir=None) -> Path:
-    """The shared library of ``<dir>/hexocp.c`` (from :func:`build_object`), built once."""
-    obj = build_object(directory, opt, cache_dir)
-    lib = obj.with_name(f"lib{obj.stem}.so")
-    return _atomic_build(lib, lambda tmp: [*require_compiler(), "-shared", str(obj), "-o", str(tmp), "-lm"])
+    """The shared library of every source of ``directory`` (for ctypes), built once per hash."""
+    objects = build_objects(directory, opt, cache_dir)
+    lib = objects[0].parent.parent / _archive_name(objects, f"lib{LIB_NAME}", ".so")
+    return _atomic_build(lib, lambda tmp: [*require_compiler(), "-shared", *map(str, objects), "-o", str(tmp), "-lm"])
+
+
+__all__ = [
+    "JOBS",
+    "HOST_FLAGS",
+    "build_dir",
+    "build_objects",
+    "build_shared",
+    "build_static",
+    "compile_command",
+    "default_dir",
+    "find_compiler",
+    "group_flags",
+    "include_dirs",
+    "read_manifest",
+    "require_compiler",
+    "run_compiler",
+    "sources",
+]

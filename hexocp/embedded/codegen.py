@@ -2,13 +2,19 @@
 
 One declarative :data:`~hexocp.embedded.registry.REGISTRY` (entries of
 :class:`~hexocp.embedded.spec.FunctionSpec`) lists the functions that the robot's 1 kHz controller
-links.
-:func:`generate` turns the available entries into ``hexocp.c`` / ``hexocp.h`` with ONE CasADi
-:class:`casadi.CodeGenerator` (``casadi_real`` = double, ``casadi_int`` = int, locals kept in the
-work vector ``w`` so that the whole scratch memory is static and given by the ``*_work``
-functions), plus ``CMakeLists.txt``, ``example/main.c``, ``tests/test_hexocp.c``, ``README.md``
-and ``manifest.json``. The output is deterministic (sorted keys, no timestamps, no absolute
-paths), so :func:`check` can compare a fresh generation byte for byte with ``solvers/``.
+links. :func:`generate` writes **one C file per function**, ``hexocp_<name>.c`` with its header
+``hexocp_<name>.h``, each from its own CasADi :class:`casadi.CodeGenerator` (``casadi_real`` =
+double, ``casadi_int`` = int, locals kept in the work vector ``w`` so that the whole scratch memory
+is static and given by the ``*_work`` functions). A sub-function that several files call (the
+domain, the attitude OCP, the plan and finish halves of a scheme, ...) is generated once, in a file
+of its own, and called from the others (:mod:`.linking`). The ticks of the corrected schemes are
+composed in C from their CasADi halves and the embedded OSQP solve (:mod:`.ticks`).
+
+Beside them: the umbrella header ``hexocp.h``, the typed controller API
+(``hexocp_controller.h/.c``, :mod:`.c_api`), the embedded OSQP force QP (``force_qp/``),
+``CMakeLists.txt``, ``example/main.c``, ``tests/test_hexocp.c``, ``README.md`` and
+``manifest.json``. The output is deterministic (sorted keys, no timestamps, no absolute paths),
+so :func:`check` can compare a fresh generation byte for byte with ``solvers/``.
 
 Compiling is :mod:`.build`; loading into Python is :mod:`.loader`.
 """
@@ -29,6 +35,8 @@ import numpy as np
 
 from ..exceptions import CodegenError
 from .build import default_dir
+from .c_api import SCHEMES as CONTROLLER_SCHEMES
+from .linking import Linker
 from .options import (
     CODEGEN_OPTIONS,
     GENERATED_EXTRA_FLAGS,
@@ -38,14 +46,18 @@ from .options import (
     STRICT_FLAGS,
     options_sha256,
 )
-from .registry import available_specs
+from .registry import SHARED, available_specs
 from .spec import DEFAULT_SET, FunctionSpec, Port, total_instructions
 
 _SZ_RE = re.compile(r"#define (\w+)_SZ_(ARG|RES|IW|W) (\d+)")
+#: Sub-folder of the embedded OSQP force QP (scheme WF): OSQP's ``src/``, ``inc/`` names are generic.
+FORCE_QP_DIR = "force_qp"
+#: Source groups and their flags (see :data:`hexocp.embedded.options` and :mod:`.force_qp`).
+SOURCE_GROUPS = ("generated", "strict", "osqp")
 
 
 def work_sizes_from_header(text: str) -> dict[str, dict[str, int]]:
-    """``{function: {sz_arg, sz_res, sz_iw, sz_w}}`` from the ``*_SZ_*`` defines of the header.
+    """``{function: {sz_arg, sz_res, sz_iw, sz_w}}`` from the ``*_SZ_*`` defines of a header.
 
     These are the values the ``*_work`` functions return (tested against the compiled C).
     """
@@ -68,15 +80,16 @@ def _work_bytes(sz: Mapping[str, int]) -> dict[str, int]:
 
 @dataclass(frozen=True)
 class Generated:
-    """One generated function: its spec, the CasADi Function, and its nominal input sets."""
+    """One generated function: its spec, the reference Function, and its nominal input sets."""
 
     spec: FunctionSpec
     function: ca.Function
     nominal: dict
 
     def outputs(self, inputs) -> list[np.ndarray]:
-        """CasADi outputs for one input set, as arrays shaped like the ports."""
-        res = self.function.call([_to_casadi(x, p) for x, p in zip(inputs, self.spec.inputs, strict=True)])
+        """Reference outputs for one input set, as arrays shaped like the ports."""
+        ins = [_to_casadi(x, p) for x, p in zip(inputs, self.spec.inputs, strict=True)]
+        res = self.spec.reference_call(self.function, ins)
         return [_to_port(np.asarray(r, dtype=float), p) for r, p in zip(res, self.spec.outputs, strict=True)]
 
 
@@ -91,84 +104,75 @@ def _to_port(arr: np.ndarray, port: Port) -> np.ndarray:
     return arr.reshape(port.shape, order="F") if len(port.shape) == 2 else arr.reshape(-1)
 
 
-def build_all(robot=None, registry: Iterable[FunctionSpec] | None = None) -> list[Generated]:
-    """Build the CasADi Functions of every available registry entry (sorted by name)."""
+def _default_robot(robot):
     if robot is None:
         from ..model.robot import load_robot
 
         robot = load_robot()
+    return robot
+
+
+def build_all(robot=None, registry: Iterable[FunctionSpec] | None = None, nominal: bool = True) -> list[Generated]:
+    """The reference Functions of every available registry entry (sorted by name).
+
+    Args:
+        nominal: also evaluate every entry's nominal input sets (the tests and the benchmark; the
+            generated files only need those of the entries with ``committed_nominal``).
+    """
+    robot = _default_robot(robot)
     out = []
     for spec in sorted(available_specs(registry), key=lambda s: s.name):
         f = spec.function(robot)
-        nominal = {k: tuple(v) for k, v in spec.nominal(robot).items()}
-        if DEFAULT_SET not in nominal:
-            raise CodegenError(f"{spec.name}: nominal() must define the input set {DEFAULT_SET!r}")
-        for k, v in nominal.items():
-            if len(v) != len(spec.inputs):
-                raise CodegenError(f"{spec.name}: nominal set {k!r} has {len(v)} inputs, expected {len(spec.inputs)}")
-        out.append(Generated(spec, f, nominal))
+        sets = {}
+        if nominal or spec.committed_nominal:
+            sets = {k: tuple(v) for k, v in spec.nominal(robot).items()}
+            if DEFAULT_SET not in sets:
+                raise CodegenError(f"{spec.name}: nominal() must define the input set {DEFAULT_SET!r}")
+            for k, v in sets.items():
+                if len(v) != len(spec.inputs):
+                    raise CodegenError(
+                        f"{spec.name}: nominal set {k!r} has {len(v)} inputs, expected {len(spec.inputs)}"
+                    )
+        out.append(Generated(spec, f, sets))
     return out
 
 
-def _manifest(robot, gens: Sequence[Generated], header: str, files: Mapping[str, bytes]) -> dict:
-    from ..model.layout import PARAMETERS, SENSORS
+@dataclass(frozen=True)
+class Unit:
+    """One generated C file ``<name>.c`` / ``<name>.h`` of one CasADi Function.
 
-    sizes = work_sizes_from_header(header)
-    functions = []
+    Attributes:
+        name: its C name (``hexocp_...``), also the file's base name.
+        function: the Function generated (its shared sub-functions are calls to other units).
+        public: True for a registry function, False for a shared sub-function.
+    """
+
+    name: str
+    function: ca.Function
+    public: bool
+
+
+def _units(robot, gens: Sequence[Generated], linker: Linker) -> tuple[list[Unit], dict]:
+    """The CasADi-generated files, and ``{name: ComposedTick}`` of the ticks composed in C."""
+    units, composed = {}, {}
     for g in gens:
-        sz = sizes.get(g.spec.name)
-        if sz is None or len(sz) != 4:
-            raise CodegenError(f"{g.spec.name}: work sizes not found in {LIB_NAME}.h")
-        wb = _work_bytes(sz)
-        io = 8 * sum(p.size for p in g.spec.inputs + g.spec.outputs)
-        functions.append(
-            {
-                "name": g.spec.name,
-                "doc": g.spec.doc,
-                "inputs": [p.describe() for p in g.spec.inputs],
-                "outputs": [p.describe() for p in g.spec.outputs],
-                "status": g.spec.status,
-                "status_error_bits": g.spec.error_bits,
-                "n_instructions": int(g.function.n_instructions()),
-                "n_instructions_total": total_instructions(g.function),
-                "work": dict(sz),
-                "work_bytes": wb,
-                "io_bytes": io,
-                "static_bytes": wb["total"] + io,
-            }
-        )
-    return {
-        "format": MANIFEST_FORMAT,
-        "library": LIB_NAME,
-        "header": f"{LIB_NAME}.h",
-        "sources": [f"{LIB_NAME}.c"],
-        "robot": {"name": robot.name, "urdf": Path(robot.urdf_path).name, "urdf_sha256": robot.urdf_sha256},
-        "generator": {
-            "casadi_version": ca.__version__,
-            "options": CODEGEN_OPTIONS,
-            "options_sha256": options_sha256(),
-        },
-        "compile": {
-            "strict_flags": list(STRICT_FLAGS),
-            "generated_extra_flags": list(GENERATED_EXTRA_FLAGS),
-            "libraries": ["m"],
-        },
-        "conventions": {
-            "casadi_real": "double",
-            "casadi_int": "int",
-            "storage": "dense columns; (r, c) ports column-major; 18-vectors leg-major",
-            "units": "SI (m, s, rad, N)",
-            "sizeof_pointer_assumed": POINTER_BYTES,
-        },
-        "layouts": {"sensors": SENSORS.describe(), "parameters": PARAMETERS.describe()},
-        "functions": functions,
-        "total_static_bytes": sum(f["static_bytes"] for f in functions),
-        "files": {name: hashlib.sha256(data).hexdigest() for name, data in sorted(files.items())},
-    }
+        if g.spec.composed is None:
+            units[g.spec.name] = Unit(g.spec.name, g.spec.linked_function(robot, linker), True)
+        else:
+            tick = g.spec.composed(robot, linker)
+            composed[g.spec.name] = tick
+            for name, f in tick.units.items():
+                units[name] = Unit(name, f, False)
+    for name, f in linker.units.items():
+        units.setdefault(name, Unit(name, f, False))
+    return [units[k] for k in sorted(units)], composed
 
 
-#: Sub-folder of the embedded OSQP force QP (scheme WF): OSQP's ``src/``, ``inc/`` names are generic.
-FORCE_QP_DIR = "force_qp"
+def _generate_unit(unit: Unit, directory: Path) -> dict[str, bytes]:
+    cg = ca.CodeGenerator(unit.name, dict(CODEGEN_OPTIONS))
+    cg.add(unit.function)
+    cg.generate(str(directory) + os.sep)
+    return {f"{unit.name}.{ext}": (directory / f"{unit.name}.{ext}").read_bytes() for ext in ("c", "h")}
 
 
 def _force_qp_files(robot) -> dict[str, bytes]:
@@ -181,35 +185,160 @@ def _force_qp_files(robot) -> dict[str, bytes]:
         return {f"{FORCE_QP_DIR}/{p.relative_to(root).as_posix()}": p.read_bytes() for p in paths}
 
 
+def _sources(files: Mapping[str, bytes], units: Sequence[Unit], hand_written: Sequence[str]) -> list[dict]:
+    """Every C source with the flags group it compiles with, sorted by path."""
+    from .force_qp import source_groups_relative
+
+    groups = {f"{u.name}.c": "generated" for u in units}
+    groups.update({name: "strict" for name in hand_written})
+    for group, names in source_groups_relative(sorted(k for k in files if k.startswith(f"{FORCE_QP_DIR}/"))).items():
+        groups.update({n: group for n in names})
+    return [{"path": p, "flags": groups[p]} for p in sorted(groups)]
+
+
+def _port_entry(f: ca.Function, i: int, kind: str) -> dict:
+    sp = f.sparsity_in(i) if kind == "in" else f.sparsity_out(i)
+    name = f.name_in(i) if kind == "in" else f.name_out(i)
+    return {"name": name, "shape": [sp.size1(), sp.size2()] if sp.size2() > 1 else [sp.size1()], "size": sp.numel()}
+
+
+def _manifest(robot, gens, units, header_sizes, files, sources, extra) -> dict:
+    from ..model.layout import PARAMETERS, SENSORS
+
+    functions = []
+    for g in gens:
+        sz = header_sizes.get(g.spec.name)
+        if sz is None or len(sz) != 4:
+            raise CodegenError(f"{g.spec.name}: work sizes not found in its header")
+        wb = _work_bytes(sz)
+        io = 8 * sum(p.size for p in g.spec.inputs + g.spec.outputs)
+        entry = {
+            "name": g.spec.name,
+            "doc": g.spec.doc,
+            "file": g.spec.c_file,
+            "inputs": [p.describe() for p in g.spec.inputs],
+            "outputs": [p.describe() for p in g.spec.outputs],
+            "status": g.spec.status,
+            "status_error_bits": g.spec.error_bits,
+            "work": dict(sz),
+            "work_bytes": wb,
+            "io_bytes": io,
+            "static_bytes": wb["total"] + io,
+            "calls": sorted(extra.get("calls", {}).get(g.spec.name, [])),
+        }
+        if g.spec.composed is None:
+            entry["n_instructions"] = int(g.function.n_instructions())
+            entry["n_instructions_total"] = total_instructions(g.function)
+        functions.append(entry)
+    internal = []
+    for u in units:
+        if u.public:
+            continue
+        sz = header_sizes.get(u.name)
+        internal.append(
+            {
+                "name": u.name,
+                "file": f"{u.name}.c",
+                "inputs": [_port_entry(u.function, i, "in") for i in range(u.function.n_in())],
+                "outputs": [_port_entry(u.function, i, "out") for i in range(u.function.n_out())],
+                "work": dict(sz),
+                "work_bytes": _work_bytes(sz),
+                "calls": sorted(extra.get("calls", {}).get(u.name, [])),
+            }
+        )
+    return {
+        "format": MANIFEST_FORMAT,
+        "library": LIB_NAME,
+        "header": f"{LIB_NAME}.h",
+        "sources": sources,
+        "include_dirs": [".", FORCE_QP_DIR, f"{FORCE_QP_DIR}/inc/public", f"{FORCE_QP_DIR}/inc/private"],
+        "robot": {"name": robot.name, "urdf": Path(robot.urdf_path).name, "urdf_sha256": robot.urdf_sha256},
+        "generator": {
+            "casadi_version": ca.__version__,
+            "options": CODEGEN_OPTIONS,
+            "options_sha256": options_sha256(),
+        },
+        "compile": {
+            "strict_flags": list(STRICT_FLAGS),
+            "generated_extra_flags": list(GENERATED_EXTRA_FLAGS),
+            "osqp_extra_flags": list(extra["osqp_extra_flags"]),
+            "libraries": ["m"],
+        },
+        "conventions": {
+            "casadi_real": "double",
+            "casadi_int": "int",
+            "storage": "dense columns; (r, c) ports column-major; 18-vectors leg-major",
+            "units": "SI (m, s, rad, N)",
+            "sizeof_pointer_assumed": POINTER_BYTES,
+        },
+        "layouts": {"sensors": SENSORS.describe(), "parameters": PARAMETERS.describe(), **extra.get("layouts", {})},
+        "functions": functions,
+        "internal": internal,
+        "total_static_bytes": sum(f["static_bytes"] for f in functions),
+        "files": {name: hashlib.sha256(data).hexdigest() for name, data in sorted(files.items())},
+    }
+
+
+def _calls(units: Sequence[Unit], names: set[str], files: Mapping[str, bytes]) -> dict[str, list[str]]:
+    """``{unit: [other units it calls]}``, from the declarations of the generated sources."""
+    out = {}
+    for u in units:
+        text = files[f"{u.name}.c"].decode()
+        out[u.name] = sorted(n for n in names if n != u.name and re.search(rf"\bint {n}\(const casadi_real", text))
+    return out
+
+
 def render(robot=None, registry: Iterable[FunctionSpec] | None = None) -> dict[str, bytes]:
     """Every generated file, ``{relative path: content}``, without writing ``solvers/``."""
     from . import templates as tpl
+    from .force_qp import OSQP_FLAGS
 
-    if robot is None:
-        from ..model.robot import load_robot
-
-        robot = load_robot()
-    gens = build_all(robot, registry)
+    robot = _default_robot(robot)
+    gens = build_all(robot, registry, nominal=False)
     if not gens:
         raise CodegenError("the registry has no available function")
-    with tempfile.TemporaryDirectory(prefix="hexocp-cg-") as tmp:
-        cg = ca.CodeGenerator(LIB_NAME, dict(CODEGEN_OPTIONS))
-        for g in gens:
-            cg.add(g.function)
-        cg.generate(tmp + os.sep)
-        files = {
-            f"{LIB_NAME}.c": (Path(tmp) / f"{LIB_NAME}.c").read_bytes(),
-            f"{LIB_NAME}.h": (Path(tmp) / f"{LIB_NAME}.h").read_bytes(),
-        }
-    header = files[f"{LIB_NAME}.h"].decode()
-    sizes = work_sizes_from_header(header)
+    given = {g.spec.name: g.function for g in gens if g.spec.name in SHARED.values()}
+    linker = Linker(SHARED, units=given)
+    try:
+        units, ticks = _units(robot, gens, linker)
+        files: dict[str, bytes] = {}
+        with tempfile.TemporaryDirectory(prefix="hexocp-cg-") as tmp:
+            for u in units:
+                files.update(_generate_unit(u, Path(tmp)))
+    finally:
+        linker.close()
+    header_sizes: dict[str, dict[str, int]] = {}
+    for u in units:
+        header_sizes.update(work_sizes_from_header(files[f"{u.name}.h"].decode()))
+    composed = [g for g in gens if g.spec.composed is not None]
+    if composed:
+        from ..control.force import ForceQP
+        from .force_qp import solve_work_size
+
+        qp_sz_w = solve_work_size(ForceQP(robot.total_mass))
+    for g in composed:
+        c, h, sizes = tpl.composed_tick(ticks[g.spec.name], g.spec, header_sizes, qp_sz_w)
+        files[f"{g.spec.name}.c"], files[f"{g.spec.name}.h"] = c.encode(), h.encode()
+        header_sizes[g.spec.name] = sizes
     files.update(_force_qp_files(robot))
-    force_sources = sorted(k for k in files if k.startswith(f"{FORCE_QP_DIR}/"))
-    files["CMakeLists.txt"] = (tpl.cmake_lists(gens) + tpl.force_qp_cmake(force_sources)).encode()
-    files["example/main.c"] = tpl.example_main(robot, gens, sizes).encode()
-    files["tests/test_hexocp.c"] = tpl.c_tests(robot, gens, sizes).encode()
+    files[f"{LIB_NAME}.h"] = tpl.umbrella_header(gens, units).encode()
+    hand_written = [f"{g.spec.name}.c" for g in composed]
+    names = {u.name for u in units} | {g.spec.name for g in composed}
+    if {name for _, name in CONTROLLER_SCHEMES} | {"hexocp_initial_memory"} <= names:
+        from .c_api import controller_files
+
+        for name, text in controller_files(robot, names).items():
+            files[name] = text.encode()
+        hand_written.append("hexocp_controller.c")
+        files["tests/fuzz_controller.c"] = tpl.fuzz_harness().encode()
+    sources = _sources(files, units, hand_written)
+    files["CMakeLists.txt"] = tpl.cmake_lists(gens, sources).encode()
+    files["example/main.c"] = tpl.example_main(robot, gens, header_sizes).encode()
+    files["tests/test_hexocp.c"] = tpl.c_tests(robot, gens, header_sizes).encode()
     files["README.md"] = tpl.readme(gens).encode()
-    manifest = _manifest(robot, gens, header, files)
+    osqp_extra = [f for f in OSQP_FLAGS if f not in STRICT_FLAGS and f not in GENERATED_EXTRA_FLAGS]
+    extra = {"calls": _calls(units, names, files), "osqp_extra_flags": osqp_extra}
+    manifest = _manifest(robot, gens, units, header_sizes, files, sources, extra)
     files["manifest.json"] = (json.dumps(manifest, indent=2, sort_keys=True) + "\n").encode()
     return files
 
@@ -264,7 +393,9 @@ def check(out_dir=None, robot=None, registry: Iterable[FunctionSpec] | None = No
 
 __all__ = [
     "FORCE_QP_DIR",
+    "SOURCE_GROUPS",
     "Generated",
+    "Unit",
     "build_all",
     "check",
     "generate",

@@ -20,7 +20,6 @@ import numpy as np
 
 from ..exceptions import CodegenError, InvalidInputError
 from .build import build_shared, default_dir
-from .options import LIB_NAME
 from .spec import Port
 
 _CINT = ctypes.c_int
@@ -78,6 +77,8 @@ class CFunction:
         self._release = get("_release", None, [_CINT])
         self._incref()
         self._mem = self._checkout()
+        if self._mem < 0:
+            raise CodegenError(f"{self.name}_checkout found no free memory (HEXOCP_TICK_MAX_MEM)")
         self._in = [np.zeros(p.size) for p in self.inputs]
         self._out = [np.zeros(p.size) for p in self.outputs]
         self._arg = (ctypes.c_void_p * max(self.work["sz_arg"], 1))()
@@ -175,10 +176,14 @@ class GeneratedLibrary:
     def __init__(self, path: Path, directory: Path, manifest: Mapping):
         self.path, self.directory, self.manifest = Path(path), Path(directory), manifest
         self._cdll = ctypes.CDLL(str(path))
-        if _sym(self._cdll, f"{LIB_NAME}_casadi_int_size", _CINT)() != ctypes.sizeof(ctypes.c_int):
-            raise CodegenError("casadi_int is not int in the compiled library")
-        if _sym(self._cdll, f"{LIB_NAME}_casadi_real_size", _CINT)() != ctypes.sizeof(ctypes.c_double):
-            raise CodegenError("casadi_real is not double in the compiled library")
+        for entry in [*manifest["functions"], *manifest.get("internal", [])]:
+            name = entry["name"]
+            if not hasattr(self._cdll, f"{name}_casadi_int_size"):
+                continue  # a tick composed in C (hexocp.embedded.ticks) declares int and double itself
+            if _sym(self._cdll, f"{name}_casadi_int_size", _CINT)() != ctypes.sizeof(ctypes.c_int):
+                raise CodegenError(f"casadi_int is not int in the compiled {name}")
+            if _sym(self._cdll, f"{name}_casadi_real_size", _CINT)() != ctypes.sizeof(ctypes.c_double):
+                raise CodegenError(f"casadi_real is not double in the compiled {name}")
         self.functions = {e["name"]: CFunction(self._cdll, e) for e in manifest["functions"]}
 
     def __getattr__(self, name):

@@ -484,6 +484,8 @@ def step_spec(scheme: str = "WT", preset: str = "table2", attitude_mode: str = "
         status="status",
         error_bits=int(ERROR_BITS),
         requires="hexocp.control.controller:step_function",
+        build_linked=functools.partial(_build_step_linked, scheme, attitude_mode),
+        committed_nominal=False,
         doc=f"one {scheme}{' (Stage 1: ' + attitude_mode + ')' if stage1 else ''} control tick "
         "(memory, sensors, parameters) -> (memory', J, status)",
     )
@@ -493,6 +495,12 @@ def _build_step(scheme, attitude_mode, robot) -> ca.Function:
     from ..control.controller import step_function
 
     return step_function(robot, scheme, attitude_mode)
+
+
+def _build_step_linked(scheme, attitude_mode, robot, link) -> ca.Function:
+    from ..control.controller import linked_step_functions
+
+    return linked_step_functions(robot, scheme, attitude_mode, link).step
 
 
 # -- the online attitude OCP (hexocp.stage1.attitude_ocp) with the controller's spec ---------------------
@@ -592,9 +600,248 @@ def attitude_ocp_spec() -> FunctionSpec:
     )
 
 
+# -- the initial memory and the ticks of the corrected schemes (hexocp.control.schemes) ----------------------
+
+
+def _build_initial_memory(robot) -> ca.Function:
+    from ..control.controller import initial_memory_function
+    from ..control.schemes import initial_extra_function
+
+    sens = ca.SX.sym("sensors", initial_memory_function(robot).size1_in(0))
+    return ca.Function(
+        "hexocp_initial_memory",
+        [sens],
+        [initial_memory_function(robot)(sens), initial_extra_function(robot)(sens)],
+        ["sensors"],
+        ["memory", "extra"],
+    )
+
+
+def _sample_initial_memory(robot, rng):
+    J = _random_J(robot, rng)
+    if rng.uniform() < 0.2:
+        J[int(rng.integers(18))] = (np.nan, np.inf, 1e12)[int(rng.integers(3))]
+    return (_step_sensors(rng.uniform(-0.1, 0.1, 3), J, rng),)
+
+
+def _nominal_initial_memory(robot):
+    return {DEFAULT_SET: (_step_sensors(np.zeros(3), _nominal_vec(robot)),)}
+
+
+def _python_initial_memory(robot):
+    from ..control.controller import initial_memory
+    from ..control.schemes import initial_extra
+
+    return lambda sensors: (initial_memory(robot, sensors), initial_extra(robot, sensors))
+
+
+def initial_memory_spec() -> FunctionSpec:
+    """The registry entry ``hexocp_initial_memory(sensors) -> memory, extra``: the memory before the
+    first tick, from the measured joints (:func:`hexocp.control.controller.initial_memory` and
+    :func:`hexocp.control.schemes.initial_extra`; a corrected tick's memory is both)."""
+    from ..control.controller import MEMORY
+    from ..control.schemes import SCHEME_MEMORY
+    from ..model.layout import SENSORS
+
+    return FunctionSpec(
+        "hexocp_initial_memory",
+        _build_initial_memory,
+        (Port("sensors", SENSORS.size, "SI (see fields)", "IMU, joints, foot forces", layout=SENSORS),),
+        (
+            Port("memory", MEMORY.size, "SI (see fields)", "MEMORY before the first tick", layout=MEMORY),
+            Port("extra", SCHEME_MEMORY.size, "SI (see fields)", "SCHEME_MEMORY before the first tick"),
+        ),
+        _sample_initial_memory,
+        _nominal_initial_memory,
+        _python_initial_memory,
+        doc="the memory before the first tick, from the measured joints (the first tick starts a cycle)",
+    )
+
+
+def _scheme_base(scheme: str) -> str:
+    from ..control.schemes import SchemeSpec
+
+    return SchemeSpec.of(scheme).base
+
+
+def _extra_like(robot, memory, rng):
+    """A plausible SCHEME_MEMORY beside a base memory of the trace: corrections of a few cm,
+    forces near a tripod's share of the weight, and half the time a cold QP start."""
+    from ..control.controller import MEMORY
+    from ..control.force import GRAVITY
+    from ..control.schemes import SCHEME_MEMORY
+
+    J_cmd = memory[MEMORY.slice("J_cmd")]
+    sup = memory[MEMORY.slice("cycle_support")] > 0.5
+    f = np.zeros((6, 3))
+    f[sup, 2] = robot.total_mass * GRAVITY / max(int(sup.sum()), 1)
+    f[sup] += rng.normal(0, 200.0, (int(sup.sum()), 3))
+    warm = rng.uniform() < 0.5
+    normal = np.array([0.0, 0.0, 1.0]) + rng.normal(0, 0.02, 3)
+    return SCHEME_MEMORY.pack(
+        J_out=J_cmd + rng.normal(0, 1e-3, 18),
+        impedance_correction=rng.uniform(-0.01, 0.01, 18),
+        impedance_velocity=rng.uniform(-0.05, 0.05, 18),
+        vm_correction=rng.uniform(-0.01, 0.01, 18),
+        forces_desired=f.reshape(-1),
+        normal=normal / np.linalg.norm(normal),
+        height=rng.uniform(1.2, 1.4),
+        contact_search=-rng.uniform(0, 0.02, 6) * sup,
+        force_qp_forces=f.reshape(-1) if warm else np.zeros(18),
+        force_qp_duals=rng.normal(0, 1e-4, 36) if warm else np.zeros(36),
+    )
+
+
+def _scheme_sensors(robot, memory, J, rng):
+    """Sensors of a tick: those of the trace, or random ones, with foot forces on the support legs."""
+    from ..control.controller import MEMORY
+    from ..control.force import GRAVITY
+
+    sensors = _step_sensors(np.zeros(3), J, rng if rng.uniform() < 0.5 else None)
+    sup = memory[MEMORY.slice("cycle_support")] > 0.5
+    f = np.zeros((6, 3))
+    f[sup, 2] = robot.total_mass * GRAVITY / max(int(sup.sum()), 1)
+    sensors[-18:] = (f + rng.normal(0, 300.0, (6, 3)) * sup[:, None]).reshape(-1)
+    return sensors
+
+
+def _sample_scheme_step(scheme, preset, robot, rng):
+    """A base memory of the base scheme's trace, a plausible extra memory, sensors with foot forces;
+    half the time random T_r and tau_dir."""
+    from ..model.layout import PARAMETERS
+
+    mems, joints, par = _step_trace(robot, _scheme_base(scheme), preset)
+    k = int(rng.integers(len(mems)))
+    memory = np.concatenate([mems[k], _extra_like(robot, mems[k], rng)])
+    par = par.copy()
+    if rng.uniform() < 0.5:
+        par[PARAMETERS.slice("T_r")] = rng.uniform(0.05, 3.0)
+        par[PARAMETERS.slice("tau_dir")] = rng.uniform(-0.1, 0.1, 3)
+    return (memory, _scheme_sensors(robot, mems[k], joints[k], rng), par)
+
+
+def _nominal_scheme_step(scheme, preset, robot):
+    from ..control.schemes import initial_extra
+
+    mems, joints, par = _step_trace(robot, _scheme_base(scheme), preset)
+    rng = np.random.default_rng(0)
+    sets = {}
+    for label, k in ((DEFAULT_SET, 500), ("cycle_start", 0)):
+        sensors = _scheme_sensors(robot, mems[k], joints[k], rng)
+        sets[label] = (np.concatenate([mems[k], initial_extra(robot, sensors)]), sensors, par)
+    return sets
+
+
+def _build_wv_tick(robot) -> ca.Function:
+    from ..control.controller import step_functions
+    from ..control.schemes import SchemeSpec, _tick
+
+    spec = SchemeSpec.of("WV")
+    return _tick(robot, spec, step_functions(robot, spec.base, spec.gait)).tick
+
+
+def _build_wv_tick_linked(robot, link) -> ca.Function:
+    from ..control.controller import linked_step_functions
+    from ..control.schemes import linked_tick
+
+    return linked_tick(robot, "WV", link, linked_step_functions(robot, "WO", "paper", link)).tick
+
+
+def _reference_tick(scheme, robot):
+    """The Python reference of a composed tick: ``[memory, sensors, parameters] -> [memory', J, status]``
+    (:meth:`hexocp.control.schemes.CorrectedController.evaluate_tick`, Python OSQP)."""
+    from ..control.schemes import CorrectedController, SchemeSpec
+    from ..presets import load_preset
+
+    ctl = CorrectedController(robot, load_preset("table2"), SchemeSpec.of(scheme))
+
+    def call(inputs):
+        memory, sensors, parameters = (np.asarray(x, dtype=float).reshape(-1) for x in inputs)
+        mem, J, status = ctl.evaluate_tick(memory, sensors, parameters)
+        return [mem, J, np.array([float(status)])]
+
+    return call
+
+
+def _compose(scheme, robot, link):
+    from .ticks import composed_tick
+
+    return composed_tick(robot, scheme, link)
+
+
+def scheme_step_spec(scheme: str, preset: str = "table2") -> FunctionSpec:
+    """A registry entry ``hexocp_<scheme>_step`` of a corrected scheme (WF, WV, WFV, WFT): the tick
+    on the memory :data:`hexocp.control.schemes.SCHEME_TICK_MEMORY` (412 values), the same ports
+    as the WO / WT ticks. WV (no QP) is one CasADi Function; WF, WFV and WFT are composed in C
+    around the embedded OSQP force QP (:mod:`hexocp.embedded.ticks`), with the Python reference
+    :meth:`~hexocp.control.schemes.CorrectedController.evaluate_tick` (Python OSQP)."""
+    from ..control.schemes import SCHEME_ERROR_BITS, SCHEME_TICK_MEMORY
+    from ..model.layout import PARAMETERS, SENSORS
+
+    composed = scheme != "WV"
+    mem = "controller memory: MEMORY then SCHEME_MEMORY"
+    return FunctionSpec(
+        f"hexocp_{scheme.lower()}_step",
+        functools.partial(_reference_tick, scheme) if composed else _build_wv_tick,
+        (
+            Port("memory", SCHEME_TICK_MEMORY.size, "SI (see fields)", mem, layout=SCHEME_TICK_MEMORY),
+            Port("sensors", SENSORS.size, "SI (see fields)", "IMU, joints, foot forces", layout=SENSORS),
+            Port("parameters", PARAMETERS.size, "SI (see fields)", "walking parameters", layout=PARAMETERS),
+        ),
+        (
+            Port(
+                "memory_next",
+                SCHEME_TICK_MEMORY.size,
+                "SI (see fields)",
+                "memory for the next tick",
+                layout=SCHEME_TICK_MEMORY,
+            ),
+            Port("J_target", 18, "m, m, rad", "actuator targets, leg-major"),
+            Port("status", 1, "-", "TickStatus | SchemeStatus bits"),
+        ),
+        functools.partial(_sample_scheme_step, scheme, preset),
+        functools.partial(_nominal_scheme_step, scheme, preset),
+        status="status",
+        error_bits=int(SCHEME_ERROR_BITS),
+        requires="hexocp.control.schemes:linked_tick",
+        doc=f"one {scheme} control tick (memory, sensors, parameters) -> (memory', J, status)"
+        + (" composed in C around the embedded OSQP force QP" if composed else ""),
+        build_linked=None if composed else _build_wv_tick_linked,
+        composed=functools.partial(_compose, scheme) if composed else None,
+        committed_nominal=False,
+        tolerance=1e-9 if composed else 1e-12,
+    )
+
+
 #: the controller ticks of WO and WT (hexocp.control.controller), generated as hexocp_wo_step / hexocp_wt_step,
 #: WT with Stage 1 "ocp" as hexocp_wt_ocp_step, and the OCP alone as hexocp_attitude_ocp
 REGISTRY = REGISTRY + (step_spec("WO"), step_spec("WT"), attitude_ocp_spec(), step_spec("WT", attitude_mode="ocp"))
+#: the memory before the first tick, and the ticks of the corrected schemes (hexocp.control.schemes)
+REGISTRY = REGISTRY + (initial_memory_spec(), *(scheme_step_spec(s) for s in ("WF", "WV", "WFV", "WFT")))
+
+
+#: The shared sub-functions, generated once in a file of their own and called from the others:
+#: ``{name of the Function in the formulation: its C name}`` (:class:`hexocp.embedded.linking.Linker`).
+SHARED = {
+    "domain": "hexocp_domain",
+    "attitude_ocp": "hexocp_attitude_ocp",
+    "wt_cycle": "hexocp_wt_cycle",
+    "wo_plan": "hexocp_wo_plan",
+    "wt_plan": "hexocp_wt_plan",
+    "wt_ocp_plan": "hexocp_wt_ocp_plan",
+    "wt_cycle_flag": "hexocp_wt_cycle_flag",
+    "wt_plan_tick": "hexocp_wt_plan_tick",
+    # the pieces that every scheme's tick has: one file each for all of them
+    "tick_finish": "hexocp_tick_finish",
+    "tick_memory_check": "hexocp_tick_memory_check",
+    "tick_estimate": "hexocp_tick_estimate",
+    "tick_keep": "hexocp_tick_keep",
+    # the pieces that every corrected scheme has
+    "scheme_memory_check": "hexocp_scheme_memory_check",
+    "scheme_substitute": "hexocp_scheme_substitute",
+    "scheme_geometry": "hexocp_scheme_geometry",
+    "scheme_merge_flags": "hexocp_scheme_merge_flags",
+}
 
 
 def available_specs(registry: Iterable[FunctionSpec] | None = None) -> tuple[FunctionSpec, ...]:
@@ -613,4 +860,14 @@ def spec_by_name(name: str, registry: Iterable[FunctionSpec] | None = None) -> F
     raise KeyError(name)
 
 
-__all__ = ["REGISTRY", "STEP_TRACE_TICKS", "attitude_ocp_spec", "available_specs", "spec_by_name", "step_spec"]
+__all__ = [
+    "REGISTRY",
+    "SHARED",
+    "STEP_TRACE_TICKS",
+    "attitude_ocp_spec",
+    "available_specs",
+    "initial_memory_spec",
+    "scheme_step_spec",
+    "spec_by_name",
+    "step_spec",
+]

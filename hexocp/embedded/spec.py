@@ -116,6 +116,16 @@ class FunctionSpec:
         doc: one line for the manifest and README.
         tolerant: names of inputs whose non-finite entries are replaced by a documented default
             instead of being flagged (e.g. the OCP's warm start); outputs must stay finite.
+        build_linked: optional ``(robot, link) -> casadi.Function``: the Function that is generated,
+            with its shared sub-functions passed through ``link`` (:mod:`hexocp.embedded.linking`);
+            ``build(robot)`` by default. It computes the same outputs as ``build``.
+        composed: optional ``(robot, link) -> hexocp.embedded.ticks.ComposedTick``: a function
+            composed in C from CasADi-generated halves (:mod:`hexocp.embedded.ticks`). ``build``
+            then returns its Python reference: ``inputs (list) -> outputs (list)``.
+        committed_nominal: the nominal input sets are written into the committed C tests; False
+            for the ticks, whose C tests run from the initial memory (no Python-made constants).
+        tolerance: agreement of the C with the reference (absolute or relative), 1e-12 for a CasADi
+            Function; looser for a composed tick whose reference solves its QP with Python OSQP.
     """
 
     name: str
@@ -131,6 +141,10 @@ class FunctionSpec:
     requires: str | None = None
     doc: str = ""
     tolerant: tuple[str, ...] = ()
+    build_linked: Callable | None = None
+    composed: Callable | None = None
+    committed_nominal: bool = True
+    tolerance: float = 1e-12
 
     def __post_init__(self):
         if not re.fullmatch(r"hexocp_[a-z0-9_]+", self.name):
@@ -158,9 +172,27 @@ class FunctionSpec:
             raise CodegenError(f"{self.name}: {module} exists but does not import: {exc!r}") from exc
         return not attr or hasattr(mod, attr)
 
-    def function(self, robot) -> ca.Function:
-        """The CasADi Function that is generated: ``build(robot)`` conformed to the ports."""
-        return conform(self.build(robot), self)
+    def function(self, robot):
+        """The reference: ``build(robot)`` conformed to the ports (a Python callable for a composed tick)."""
+        f = self.build(robot)
+        return f if self.composed is not None else conform(f, self)
+
+    def linked_function(self, robot, link) -> ca.Function:
+        """The Function that is generated, its shared sub-functions passed through ``link``."""
+        if self.composed is not None:
+            raise CodegenError(f"{self.name} is composed in C (hexocp.embedded.ticks), not one CasADi Function")
+        f = self.build(robot) if self.build_linked is None else self.build_linked(robot, link)
+        return conform(f, self)
+
+    @staticmethod
+    def reference_call(function, inputs) -> list:
+        """Outputs of the reference ``function`` (from :meth:`function`) on a list of inputs."""
+        return function.call(inputs) if isinstance(function, ca.Function) else function(inputs)
+
+    @property
+    def c_file(self) -> str:
+        """The generated C source of this function (``solvers/<name>.c``)."""
+        return f"{self.name}.c"
 
     def status_index(self) -> int | None:
         names = [p.name for p in self.outputs]

@@ -17,11 +17,11 @@ import zlib
 import casadi as ca
 import numpy as np
 import pytest
-from generated_c import TOL, as_tuple, max_error, need_tool, shared_generated, small_registry, stand_in_step_spec
+from generated_c import as_tuple, max_error, need_tool, shared_generated, small_registry, stand_in_step_spec
 
 from hexocp.cli import main
 from hexocp.embedded import build, codegen, options, registry, spec
-from hexocp.embedded.build import build_object, find_compiler
+from hexocp.embedded.build import build_static, find_compiler, include_dirs
 from hexocp.embedded.loader import load
 from hexocp.embedded.options import GENERATED_EXTRA_FLAGS, STRICT_FLAGS
 from hexocp.embedded.registry import available_specs
@@ -69,8 +69,9 @@ def manifest(generated):
 
 def compile_and_run(cc, generated, build_cache, source, exe, *, wrapper=(), args=()):
     """Compile hand-written C with the strict flags (no relaxation), link the library, run it."""
-    obj = build_object(generated, cache_dir=build_cache)
-    cmd = [*cc, *STRICT_FLAGS, "-O1", "-g", f"-I{generated}", str(source), str(obj), "-o", str(exe), "-lm"]
+    lib = build_static(generated, cache_dir=build_cache)
+    incs = [f"-I{d}" for d in include_dirs(generated)]
+    cmd = [*cc, *STRICT_FLAGS, "-O1", "-g", *incs, str(source), str(lib), "-o", str(exe), "-lm"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     return subprocess.run([*wrapper, str(exe), *args], capture_output=True, text=True)
@@ -170,15 +171,46 @@ def test_guards_are_the_identity_on_valid_input(robot, gens, rng):
 # ---------------------------------------------------------------------------------------------
 
 
-def test_generated_files(generated, manifest):
+def test_generated_files(generated, manifest, gens):
+    """One source and one header per function (public and shared), the umbrella header, the API."""
     files = sorted(
         p.relative_to(generated).as_posix()
         for p in generated.rglob("*")
         if p.is_file() and "build" not in p.relative_to(generated).parts
     )
     assert files == sorted([*manifest["files"], "manifest.json"])
-    assert {"hexocp.c", "hexocp.h", "CMakeLists.txt", "example/main.c", "tests/test_hexocp.c"} <= set(files)
-    assert len(list(generated.glob("*.h"))) == 1
+    assert {"hexocp.h", "CMakeLists.txt", "example/main.c", "tests/test_hexocp.c"} <= set(files)
+    assert {"hexocp_controller.h", "hexocp_controller.c"} <= set(files)
+    units = [f["name"] for f in manifest["functions"]] + [f["name"] for f in manifest["internal"]]
+    for name in units:
+        assert {f"{name}.c", f"{name}.h"} <= set(files), name
+    sources = {s["path"] for s in manifest["sources"]}
+    assert {f"{n}.c" for n in units} | {"hexocp_controller.c"} <= sources
+    assert all(s["path"] in files for s in manifest["sources"])
+
+
+def test_every_function_body_is_generated_once(generated, manifest):
+    """A shared sub-function is generated in its own file and called from the others: in every other
+    file its CasADi block ``/* name:(...)->(...) */`` is only the call ``name(arg, res, iw, w, mem)``,
+    and the caller declares it."""
+    blocks = {}
+    for path in generated.glob("hexocp_*.c"):
+        text = path.read_text()
+        for m in re.finditer(r"^/\* ([A-Za-z0-9_]+):\(.*?\n}\n", text, flags=re.M | re.S):
+            blocks.setdefault(m.group(1), []).append((path.name, m.group(0)))
+    units = manifest["internal"] + manifest["functions"]
+    for entry in units:
+        name = entry["name"]
+        for file, block in blocks.get(name, []):
+            if file != f"{name}.c":  # a caller: a call of the unit, not a copy of it
+                assert f"if ({name}(arg, res, iw, w, mem)) return 1;" in block and len(block) < 800, (name, file)
+        for callee in entry["calls"]:
+            text = (generated / f"{name}.c").read_text()
+            assert re.search(rf"\bint {callee}\(const casadi_real", text), (name, callee)
+    # the kernels of the heavy pieces exist once in the whole folder
+    for kernel in ("domain_first_root", "safe_check", "ocp_sample_jac", "ocp_ks_hess_24", "internal_part"):
+        files = {f for f, _ in blocks.get(kernel, [])}
+        assert len(files) == 1, (kernel, files)
 
 
 def test_generation_is_deterministic(generated, robot, tmp_path):
@@ -191,22 +223,33 @@ def test_generation_is_deterministic(generated, robot, tmp_path):
     text = "".join(p.read_text() for p in again.rglob("*") if p.is_file())
     assert str(tmp_path) not in text and str(generated) not in text and os.path.expanduser("~") + "/" not in text
     assert not re.search(r"\b20\d\d-\d\d-\d\d\b|\d\d:\d\d:\d\d", text), "timestamp in the generated files"
+    assert "stub_" not in text, "a signature stub of hexocp.embedded.linking leaked into the C"
 
 
 def test_no_heap_allocation_in_generated_sources(generated):
-    for path in [
-        generated / "hexocp.c",
-        generated / "hexocp.h",
-        generated / "example" / "main.c",
-        generated / "tests" / "test_hexocp.c",
-    ]:
+    """No generated or hand-written file of ours calls the heap (OSQP's own sources are checked on the
+    compiled objects, test_no_object_references_the_heap)."""
+    paths = [*generated.glob("hexocp*.[ch]"), generated / "example" / "main.c", generated / "tests" / "test_hexocp.c"]
+    paths += [generated / "force_qp" / n for n in ("force_qp_solve.c", "hexocp_force_qp_instance.c")]
+    assert len(paths) > 40
+    for path in paths:
         text = path.read_text()
         assert not re.search(r"\b(malloc|calloc|realloc|free)\s*\(", text), path.name
 
 
-def test_header_types(generated):
-    header = (generated / "hexocp.h").read_text()
-    assert "#define casadi_real double" in header and "#define casadi_int int" in header
+def test_no_object_references_the_heap(cc, generated, build_cache):
+    """The compiled library (every object, OSQP's included) has no undefined heap symbol."""
+    nm = shutil.which("nm")
+    need_tool("nm", nm)
+    lib = build_static(generated, cache_dir=build_cache)
+    undefined = subprocess.run([nm, "-u", str(lib)], capture_output=True, text=True, check=True).stdout.split()
+    assert not {"malloc", "calloc", "realloc", "free"} & set(undefined)
+
+
+def test_header_types(generated, manifest):
+    for entry in manifest["functions"] + manifest["internal"]:
+        text = (generated / f"{entry['name']}.h").read_text()
+        assert "#define casadi_real double" in text and "#define casadi_int int" in text, entry["name"]
 
 
 def test_manifest(manifest, robot, gens):
@@ -224,8 +267,10 @@ def test_manifest(manifest, robot, gens):
         assert [(p["name"], tuple(p["shape"]), p["unit"]) for p in entry["outputs"]] == [
             (p.name, p.shape, p.unit) for p in g.spec.outputs
         ]
-        assert entry["n_instructions"] == g.function.n_instructions()
-        assert entry["n_instructions_total"] == spec.total_instructions(g.function)
+        if g.spec.composed is None:
+            assert entry["n_instructions"] == g.function.n_instructions()
+            assert entry["n_instructions_total"] == spec.total_instructions(g.function)
+        assert entry["file"] == f"{entry['name']}.c"
         wb = entry["work_bytes"]
         assert wb["total"] == wb["sz_arg"] + wb["sz_res"] + wb["sz_iw"] + wb["sz_w"]
         assert wb["sz_w"] == 8 * entry["work"]["sz_w"] and wb["sz_arg"] == 8 * entry["work"]["sz_arg"]
@@ -260,13 +305,13 @@ def test_check_finds_stale_files(tmp_path, robot, capsys):
     out = tmp_path / "solvers"
     codegen.generate(out, robot, reg)
     assert codegen.check(out, robot, reg) == []
-    (out / "hexocp.c").write_text((out / "hexocp.c").read_text() + "\n")
+    (out / "hexocp_fk.c").write_text((out / "hexocp_fk.c").read_text() + "\n")
     (out / "example" / "main.c").unlink()
-    assert codegen.check(out, robot, reg) == ["example/main.c", "hexocp.c"]
+    assert codegen.check(out, robot, reg) == ["example/main.c", "hexocp_fk.c"]
     codegen.generate(out, robot, reg)
     assert codegen.check(out, robot, reg) == []
     # a function removed from the registry leaves stale files behind
-    assert "hexocp.c" in codegen.check(out, robot, reg[:1])
+    assert {"hexocp_ik.c", "hexocp_ik.h"} <= set(codegen.check(out, robot, reg[:1]))
 
 
 def test_cli_check(tmp_path, capsys, monkeypatch):
@@ -305,7 +350,7 @@ def test_c_matches_casadi(name, lib, gens, robot):
         worst = max(worst, max_error(c_out, ref))
         if si is not None:
             flagged += bool(g.spec.status_bad(ref[si]).any())
-    assert worst <= TOL, f"{name}: max error {worst:.3g}"
+    assert worst <= g.spec.tolerance, f"{name}: max error {worst:.3g} (tolerance {g.spec.tolerance:g})"
     if si is not None and name in EXPECTED:  # our samplers exercise both OK and flagged statuses
         assert 0.02 * N_RANDOM < flagged < 0.98 * N_RANDOM, flagged
 
@@ -345,7 +390,9 @@ def test_load_errors(tmp_path, monkeypatch, generated):
 def test_c_tests_program(cc, generated, build_cache, gens, tmp_path):
     proc = compile_and_run(cc, generated, build_cache, generated / "tests" / "test_hexocp.c", tmp_path / "t")
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert sorted(line.split()[1] for line in proc.stdout.splitlines() if line.startswith("ok")) == sorted(gens)
+    assert sorted(line.split()[1] for line in proc.stdout.splitlines() if line.startswith("ok")) == sorted(
+        [*gens, "hexocp_controller"]
+    )
 
 
 def test_example_runs(cc, generated, build_cache, tmp_path):

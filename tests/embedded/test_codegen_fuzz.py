@@ -12,7 +12,7 @@ import zlib
 
 import numpy as np
 import pytest
-from generated_c import TOL, as_tuple, max_error, need_tool, shared_generated
+from generated_c import as_tuple, max_error, need_tool, shared_generated
 from test_codegen import ALL_FUNCTIONS
 
 from hexocp.embedded import build, codegen, registry, spec
@@ -64,7 +64,7 @@ def test_whole_input_bad(name, fuzz_lib, fuzz_gens, robot):
             label = f"{port.name} = {value}"
             out = as_tuple(f(*x))
             _assert_finite(name, label, out)
-            assert max_error(out, g.outputs(x)) <= TOL, label
+            assert max_error(out, g.outputs(x)) <= g.spec.tolerance, label
             if si is not None and port.name not in g.spec.tolerant:
                 assert g.spec.status_bad(out[si]).any(), f"{name}: status does not flag {label}"
 
@@ -83,7 +83,7 @@ def test_random_corruptions(name, fuzz_lib, fuzz_gens, robot):
             x[i] = flat.reshape(np.shape(x[i]))
         out = as_tuple(f(*x))
         _assert_finite(name, f"sample {n}: {[v.tolist() for v in x]}", out)
-        assert max_error(out, g.outputs(x)) <= TOL
+        assert max_error(out, g.outputs(x)) <= g.spec.tolerance
 
 
 @pytest.mark.parametrize("name", sorted(s.name for s in registry.available_specs() if s.hostile is not None))
@@ -95,7 +95,7 @@ def test_hostile_cases(name, fuzz_lib, fuzz_gens, robot, rng):
     for case in cases:
         out = as_tuple(f(*case.inputs))
         _assert_finite(name, case.label, out)
-        assert max_error(out, g.outputs(case.inputs)) <= TOL, case.label
+        assert max_error(out, g.outputs(case.inputs)) <= g.spec.tolerance, case.label
         if si is not None and case.flagged:
             assert g.spec.status_bad(out[si]).any(), f"{name}: status does not flag {case.label}"
 
