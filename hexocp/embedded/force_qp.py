@@ -73,6 +73,7 @@ from ..control.force import (
     ForceStatus,
 )
 from ..exceptions import CodegenError
+from .force_qp_instance import INSTANCE_NAME, instance_files
 from .options import GENERATED_EXTRA_FLAGS, STRICT_FLAGS
 
 #: Prefix of OSQP's generated symbols (``hexocp_force_solver``) and files.
@@ -109,6 +110,8 @@ _SOLVE_H = """\
 #ifndef HEXOCP_FORCE_QP_SOLVE_H
 #define HEXOCP_FORCE_QP_SOLVE_H
 
+#include "hexocp_force_qp_instance.h"
+
 #ifdef __cplusplus
 extern "C" {{
 #endif
@@ -128,6 +131,19 @@ int hexocp_force_qp_solve(const double* feet, const double* support, const doubl
 
 /* ADMM iterations of the last call (0 if no solve was attempted). */
 int hexocp_force_qp_iterations(void);
+
+/* Scratch doubles of one solve (the QP data and the work of force_qp_data). */
+#define HEXOCP_FORCE_QP_SZ_W {sz_w}
+
+/* The same solve on a workspace of its own (hexocp_force_qp_instance.h, set up once with
+ * hexocp_force_qp_init), with the scratch memory work[HEXOCP_FORCE_QP_SZ_W]: no global is used,
+ * so each controller can hold its own workspace. */
+int hexocp_force_qp_solve_ws(hexocp_force_qp_t* qp, const double* feet, const double* support,
+                             const double* normal, const double* com, const double* params,
+                             double* memory, double* forces_out, double* work);
+
+/* ADMM iterations of the last solve on qp (0 if none). */
+int hexocp_force_qp_iterations_ws(const hexocp_force_qp_t* qp);
 
 #ifdef __cplusplus
 }} /* extern "C" */
@@ -153,10 +169,22 @@ typedef char hexocp_force_qp_float_matches[(sizeof(OSQPFloat) == sizeof(casadi_r
 typedef char hexocp_force_qp_int_matches[(sizeof(OSQPInt) == sizeof(casadi_int)) ? 1 : -1];
 
 #define HEXOCP_MAX1(n) ((n) > 0 ? (n) : 1)
+/* offsets of the QP data in the scratch memory */
+#define W_P_X HEXOCP_MAX1(force_qp_data_SZ_W)
+#define W_Q (W_P_X + HEXOCP_FORCE_QP_P_NNZ)
+#define W_A_X (W_Q + HEXOCP_FORCE_QP_N_VAR)
+#define W_L (W_A_X + HEXOCP_FORCE_QP_A_NNZ)
+#define W_U (W_L + HEXOCP_FORCE_QP_N_CON)
+#define W_VALID (W_U + HEXOCP_FORCE_QP_N_CON)
+typedef char hexocp_force_qp_work_fits[(W_VALID + 1 <= HEXOCP_FORCE_QP_SZ_W) ? 1 : -1];
 
 static int hexocp_force_qp_iter = 0;
 
 int hexocp_force_qp_iterations(void) { return hexocp_force_qp_iter; }
+
+int hexocp_force_qp_iterations_ws(const hexocp_force_qp_t* qp) {
+  return qp ? (int)qp->info.iter : 0;
+}
 
 static int all_finite(const double* v, int n) {
   int k;
@@ -172,26 +200,19 @@ static int fallback(const double* memory, double* forces_out, int status) {
   return status;
 }
 
-int hexocp_force_qp_solve(const double* feet, const double* support, const double* normal,
-                          const double* com, const double* params, double* memory,
-                          double* forces_out) {
+/* one solve on solver; *iter receives the ADMM iterations */
+static int solve(OSQPSolver* solver, const double* feet, const double* support, const double* normal,
+                 const double* com, const double* params, double* memory, double* forces_out,
+                 double* work, int* iter) {
   const casadi_real* arg[HEXOCP_MAX1(force_qp_data_SZ_ARG)];
   casadi_real* res[HEXOCP_MAX1(force_qp_data_SZ_RES)];
   casadi_int iw[HEXOCP_MAX1(force_qp_data_SZ_IW)];
-  casadi_real w[HEXOCP_MAX1(force_qp_data_SZ_W)];
-  casadi_real P_x[HEXOCP_FORCE_QP_P_NNZ];
-  casadi_real q[HEXOCP_FORCE_QP_N_VAR];
-  casadi_real A_x[HEXOCP_FORCE_QP_A_NNZ];
-  casadi_real l[HEXOCP_FORCE_QP_N_CON];
-  casadi_real u[HEXOCP_FORCE_QP_N_CON];
-  casadi_real valid = 0.0;
   casadi_int sz_arg, sz_res, sz_iw, sz_w;
-  OSQPSolver* solver = &hexocp_force_solver;
   const OSQPFloat* x;
   const OSQPFloat* y;
   int k, status;
 
-  hexocp_force_qp_iter = 0;
+  *iter = 0;
   if (!forces_out) return HEXOCP_FORCE_QP_INVALID_INPUT;
   if (!memory) {
     for (k = 0; k < HEXOCP_FORCE_QP_N_VAR; ++k) forces_out[k] = 0.0;
@@ -202,7 +223,7 @@ int hexocp_force_qp_solve(const double* feet, const double* support, const doubl
     for (k = 0; k < HEXOCP_FORCE_QP_N_MEMORY; ++k) memory[k] = 0.0;
     return fallback(memory, forces_out, HEXOCP_FORCE_QP_INVALID_INPUT);
   }
-  if (!feet || !support || !normal || !com || !params) {
+  if (!feet || !support || !normal || !com || !params || !work) {
     return fallback(memory, forces_out, HEXOCP_FORCE_QP_INVALID_INPUT);
   }
   if (force_qp_data_work(&sz_arg, &sz_res, &sz_iw, &sz_w) != 0 ||
@@ -217,25 +238,25 @@ int hexocp_force_qp_solve(const double* feet, const double* support, const doubl
   arg[3] = com;
   arg[4] = params;
   arg[5] = memory; /* f_prev: the last feasible forces */
-  res[0] = P_x;
-  res[1] = q;
-  res[2] = A_x;
-  res[3] = l;
-  res[4] = u;
-  res[5] = &valid;
-  if (force_qp_data(arg, res, iw, w, 0) != 0) {
+  res[0] = work + W_P_X;
+  res[1] = work + W_Q;
+  res[2] = work + W_A_X;
+  res[3] = work + W_L;
+  res[4] = work + W_U;
+  res[5] = work + W_VALID;
+  if (force_qp_data(arg, res, iw, work, 0) != 0) {
     return fallback(memory, forces_out, HEXOCP_FORCE_QP_SOLVER_ERROR);
   }
-  if (!(valid > 0.5)) return fallback(memory, forces_out, HEXOCP_FORCE_QP_INVALID_INPUT);
+  if (!(work[W_VALID] > 0.5)) return fallback(memory, forces_out, HEXOCP_FORCE_QP_INVALID_INPUT);
 
-  if (osqp_update_data_vec(solver, q, l, u) != 0 ||
-      osqp_update_data_mat(solver, P_x, OSQP_NULL, HEXOCP_FORCE_QP_P_NNZ,
-                           A_x, OSQP_NULL, HEXOCP_FORCE_QP_A_NNZ) != 0 ||
+  if (osqp_update_data_vec(solver, work + W_Q, work + W_L, work + W_U) != 0 ||
+      osqp_update_data_mat(solver, work + W_P_X, OSQP_NULL, HEXOCP_FORCE_QP_P_NNZ,
+                           work + W_A_X, OSQP_NULL, HEXOCP_FORCE_QP_A_NNZ) != 0 ||
       osqp_warm_start(solver, memory, memory + HEXOCP_FORCE_QP_N_VAR) != 0) {
     return fallback(memory, forces_out, HEXOCP_FORCE_QP_SOLVER_ERROR);
   }
   osqp_solve(solver);
-  hexocp_force_qp_iter = (int)solver->info->iter;
+  *iter = (int)solver->info->iter;
 
   switch (solver->info->status_val) {
     case OSQP_SOLVED: status = HEXOCP_FORCE_QP_SOLVED; break;
@@ -260,6 +281,25 @@ int hexocp_force_qp_solve(const double* feet, const double* support, const doubl
   for (k = 0; k < HEXOCP_FORCE_QP_N_CON; ++k) memory[HEXOCP_FORCE_QP_N_VAR + k] = y[k];
   return HEXOCP_FORCE_QP_SOLVED;
 }
+
+int hexocp_force_qp_solve(const double* feet, const double* support, const double* normal,
+                          const double* com, const double* params, double* memory,
+                          double* forces_out) {
+  double work[HEXOCP_FORCE_QP_SZ_W];
+  return solve(&hexocp_force_solver, feet, support, normal, com, params, memory, forces_out, work,
+               &hexocp_force_qp_iter);
+}
+
+int hexocp_force_qp_solve_ws(hexocp_force_qp_t* qp, const double* feet, const double* support,
+                             const double* normal, const double* com, const double* params,
+                             double* memory, double* forces_out, double* work) {
+  int iter;
+  if (!qp) {
+    if (forces_out && memory) return fallback(memory, forces_out, HEXOCP_FORCE_QP_INVALID_INPUT);
+    return HEXOCP_FORCE_QP_INVALID_INPUT;
+  }
+  return solve(&qp->solver, feet, support, normal, com, params, memory, forces_out, work, &iter);
+}
 """
 
 
@@ -267,10 +307,17 @@ def _status_defines() -> str:
     return "\n".join(f"#define HEXOCP_FORCE_QP_{s.name} {int(s)}" for s in ForceStatus)
 
 
+def solve_work_size(qp: ForceQP) -> int:
+    """``HEXOCP_FORCE_QP_SZ_W``: the scratch doubles of one solve (the work of the CasADi QP data
+    function, then P_x, q, A_x, l, u and the valid flag)."""
+    return max(qp.data_function.sz_w(), 1) + qp.sparsity.P_nnz + N_VAR + qp.sparsity.A_nnz + 2 * N_CON + 1
+
+
 def solve_header(qp: ForceQP) -> str:
     """Text of ``force_qp_solve.h`` for this QP (sizes, status codes, prototype)."""
     params_doc = ", ".join(f"{f.name}[{f.size}] {f.unit}" for f in FORCE_QP_PARAMS.fields)
     return _SOLVE_H.format(
+        sz_w=solve_work_size(qp),
         n_var=N_VAR,
         n_con=N_CON,
         n_params=FORCE_QP_PARAMS.size,
@@ -366,6 +413,10 @@ def generate_force_qp(
     (out / "force_qp_solve.h").write_text(solve_header(qp))
     (out / "force_qp_solve.c").write_text(SOLVE_C)
     written += [out / "force_qp_solve.h", out / "force_qp_solve.c"]
+    workspace = (out / f"{OSQP_PREFIX}workspace.c").read_text()
+    for name, text in instance_files(workspace, OSQP_PREFIX).items():
+        (out / name).write_text(text)
+        written.append(out / name)
     return sorted(written)
 
 
@@ -375,8 +426,19 @@ def source_groups(src_dir) -> dict[str, list[Path]]:
     return {
         "strict": [src / "force_qp_solve.c"],
         "casadi": [src / "force_qp_data.c"],
-        "osqp": sorted((src / "src").glob("*.c")) + [src / f"{OSQP_PREFIX}workspace.c"],
+        "osqp": sorted((src / "src").glob("*.c")) + [src / f"{OSQP_PREFIX}workspace.c", src / f"{INSTANCE_NAME}.c"],
     }
+
+
+def source_groups_relative(paths) -> dict[str, list[str]]:
+    """The C sources among ``paths`` (relative, ``force_qp/...``) by flags group: ``strict`` (the
+    hand-written solve), ``generated`` (the CasADi QP data) and ``osqp`` (OSQP's own sources)."""
+    c = sorted(p for p in paths if p.endswith(".c"))
+    own = {"force_qp_solve.c": "strict", "force_qp_data.c": "generated"}
+    out: dict[str, list[str]] = {"strict": [], "generated": [], "osqp": []}
+    for p in c:
+        out[own.get(Path(p).name, "osqp")].append(p)
+    return out
 
 
 def include_dirs(src_dir) -> list[Path]:
@@ -483,5 +545,7 @@ __all__ = [
     "include_dirs",
     "load_force_qp_library",
     "solve_header",
+    "solve_work_size",
     "source_groups",
+    "source_groups_relative",
 ]

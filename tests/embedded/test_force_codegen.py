@@ -190,3 +190,80 @@ def test_embedded_settings_equal_python_settings(generated, robot, tmp_path):
     for name, value in printed.items():
         assert float(value) == float(getattr(py, name)), name
     assert printed["adaptive_rho"] == "0" and printed["polishing"] == "0"  # fixed rho, no polishing
+
+
+def _instance_api(lib_path):
+    import ctypes
+
+    lib = ctypes.CDLL(str(lib_path))
+    lib.hexocp_force_qp_sizeof.restype = ctypes.c_ulong
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.hexocp_force_qp_init.argtypes = [ctypes.c_void_p]
+    lib.hexocp_force_qp_solve_ws.argtypes = [ctypes.c_void_p, dp, dp, dp, dp, dp, dp, dp, dp]
+    lib.hexocp_force_qp_solve_ws.restype = ctypes.c_int
+    lib.hexocp_force_qp_solve.argtypes = [dp] * 7
+    lib.hexocp_force_qp_solve.restype = ctypes.c_int
+    return lib
+
+
+def test_workspace_instances_share_nothing(generated, robot):
+    """The per-controller workspace (hexocp_force_qp_instance.c) solves bit for bit as OSQP's global
+    one, and two workspaces interleaved tick by tick give what each gives alone."""
+    import ctypes
+
+    _, _, lib_path = generated
+    lib = _instance_api(lib_path)
+    size = lib.hexocp_force_qp_sizeof()
+    assert 10_000 < size < 100_000
+    qp = ForceQP(robot.total_mass)
+    rng = np.random.default_rng(11)
+    seqs = [[random_tick(robot, rng, qp) for _ in range(60)] for _ in range(2)]
+    dp = ctypes.POINTER(ctypes.c_double)
+
+    def arrays(tick):
+        return [np.ascontiguousarray(np.asarray(a, dtype=float).reshape(-1)) for a in tick]
+
+    def solve(ws, tick, memory, work):
+        a = arrays(tick)
+        out = np.zeros(18)
+        st = lib.hexocp_force_qp_solve_ws(
+            ws,
+            *[x.ctypes.data_as(dp) for x in a],
+            memory.ctypes.data_as(dp),
+            out.ctypes.data_as(dp),
+            work.ctypes.data_as(dp),
+        )
+        return st, out
+
+    def fresh():
+        ws = ctypes.create_string_buffer(size)
+        lib.hexocp_force_qp_init(ws)
+        return ws
+
+    work = np.zeros(4096)
+    alone = []
+    for seq in seqs:
+        ws, mem, outs = fresh(), np.zeros(FORCE_QP_MEMORY.size), []
+        for tick in seq:
+            outs.append((*solve(ws, tick, mem, work), mem.copy()))
+        alone.append(outs)
+    # the global workspace, on the first sequence: the same bits
+    mem = np.zeros(FORCE_QP_MEMORY.size)
+    for tick, (st, out, m) in zip(seqs[0], alone[0], strict=True):
+        a = arrays(tick)
+        f = np.zeros(18)
+        st_g = lib.hexocp_force_qp_solve(
+            *[x.ctypes.data_as(dp) for x in a], mem.ctypes.data_as(dp), f.ctypes.data_as(dp)
+        )
+        assert st_g == st and np.array_equal(f, out) and np.array_equal(mem, m)
+    # interleaved
+    ws = [fresh(), fresh()]
+    mems = [np.zeros(FORCE_QP_MEMORY.size), np.zeros(FORCE_QP_MEMORY.size)]
+    solved = 0
+    for k in range(60):
+        for i in range(2):
+            st, out = solve(ws[i], seqs[i][k], mems[i], work)
+            assert st == alone[i][k][0] and np.array_equal(out, alone[i][k][1]), (i, k)
+            assert np.array_equal(mems[i], alone[i][k][2])
+            solved += st == ForceStatus.SOLVED
+    assert solved >= 60  # most ticks were real solves
