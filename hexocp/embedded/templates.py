@@ -15,8 +15,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-#: Significant digits of the literals in committed C files.
-COMMITTED_DIGITS = 12
+from .literals import COMMITTED_DIGITS, c_number
+
 #: Ticks of the WT example trace (3 s at 1 kHz).
 EXAMPLE_TICKS = 3000
 
@@ -25,17 +25,6 @@ _BANNER = """/* {what}
  * Plain C99: compiles with -std=c99 -Wall -Wextra -Werror -pedantic. No heap allocation.
  */
 """
-
-
-def c_number(x: float, digits: int = COMMITTED_DIGITS) -> str:
-    """A C double literal of ``x`` (finite) with ``digits`` significant digits."""
-    x = float(x)
-    if not np.isfinite(x):
-        raise ValueError(f"{x=} is not finite")
-    text = f"{x:.{digits}g}"
-    if "e" not in text and "." not in text and "inf" not in text:
-        text += "."
-    return text
 
 
 def c_array(name: str, values, *, const: bool = True, digits: int = COMMITTED_DIGITS) -> str:
@@ -263,10 +252,22 @@ _PROPERTIES = {
 }
 
 
-def _test_function(g, gens_by_name) -> str:
+def _tick_inputs(robot, g):
+    """Inputs of a tick's C test and example: the initial memory (zeros: the first tick starts a
+    cycle from the sensors), the sensors of a level robot standing at the URDF's nominal joints, and
+    the walking parameters of the preset table2 (robot_description/presets.toml)."""
+    from ..model.layout import SENSORS
+    from ..presets import load_preset
+
+    z = np.zeros(3)
+    sensors = SENSORS.pack(tau=z, vtau=z, atau=z, J=np.asarray(robot.J_nominal).reshape(-1), foot_force=np.zeros(18))
+    return (np.zeros(g.spec.inputs[0].size), sensors, load_preset("table2").vector())
+
+
+def _test_function(g, gens_by_name, robot=None) -> str:
     name, spec = g.spec.name, g.spec
     lines = [f"static int test_{name}(void) {{"]
-    lines += _io_decls(g, g.nominal["default"])
+    lines += _io_decls(g, g.nominal["default"] if g.nominal else _tick_inputs(robot, g))
     lines += ["  int mem, rc, fails = 0;"]
     lines += [
         f'  fails += check_api("{name}", {name}_n_in(), {name}_n_out(), {len(spec.inputs)}, '
@@ -296,11 +297,20 @@ def _test_function(g, gens_by_name) -> str:
 
 
 def c_tests(robot, gens, sizes) -> str:
-    """``tests/test_hexocp.c``: ``test_hexocp [function]``, one ctest per function."""
+    """``tests/test_hexocp.c``: ``test_hexocp [function]``, one ctest per function (and one of the
+    controller API when the registry has it)."""
     by_name = {g.spec.name: g for g in gens}
-    tests = "\n\n".join(_test_function(g, by_name) for g in gens)
+    api = has_api(gens)
+    blocks = [_test_tick(g) if (api and not g.nominal) else _test_function(g, by_name, robot) for g in gens]
+    names = [g.spec.name for g in gens]
+    if api:
+        blocks.append(_test_controller())
+        names.append("hexocp_controller")
+    tests = "\n\n".join(blocks)
     helpers = _helpers_for(tests)
-    table = "\n".join(f'  {{"{g.spec.name}", test_{g.spec.name}}},' for g in gens)
+    if api:
+        tests = _api_prelude() + "\n" + tests
+    table = "\n".join(f'  {{"{n}", test_{n}}},' for n in names)
     banner = _BANNER.format(what="C tests of the generated functions: API, finiteness, status, properties.")
     return f"""{banner}
 #include <float.h>
@@ -308,7 +318,7 @@ def c_tests(robot, gens, sizes) -> str:
 #include <stdio.h>
 #include <string.h>
 
-#include "hexocp.h"
+#include "{"hexocp_controller.h" if api else "hexocp.h"}"
 
 {_static_work(gens)}
 
@@ -344,6 +354,193 @@ int main(int argc, char **argv) {{
   return fails != 0;
 }}
 """
+
+
+# -- the controller API in the example and the C tests (hexocp/embedded/c_api.py) ------------------
+
+#: Seconds of walking beyond one gait cycle in the example and the C tests.
+EXTRA_SECONDS = 1.0
+
+
+def has_api(gens) -> bool:
+    """True when the registry has every tick of the typed controller API."""
+    from .c_api import SCHEMES
+
+    names = {g.spec.name for g in gens}
+    return {t for _, t in SCHEMES} | {"hexocp_initial_memory"} <= names
+
+
+_WORLD = r"""/* rigid ground, perfect position tracking: the joints measured at a tick are the last targets,
+   the IMU reads a level body, and each support foot carries its share of the weight along z of C */
+#define GRAVITY 9.81
+static void world(const hexocp_controller_t *ctl, const double J[18], hexocp_sensors_t *s) {
+  int i, n = 0;
+  for (i = 0; i < 18; ++i) s->J[i] = J[i];
+  for (i = 0; i < 6; ++i) n += ctl->memory[HEXOCP_MEMORY_cycle_support + i] > 0.5;
+  for (i = 0; i < 6; ++i) {
+    int on = ctl->memory[HEXOCP_MEMORY_cycle_support + i] > 0.5;
+    s->foot_force[3 * i] = 0;
+    s->foot_force[3 * i + 1] = 0;
+    s->foot_force[3 * i + 2] = (on && n > 0) ? HEXOCP_TOTAL_MASS * GRAVITY / n : 0;
+  }
+}
+
+/* a level robot standing on its six feet at the nominal joints */
+static void standing(hexocp_sensors_t *s) {
+  static const double J0[18] = HEXOCP_J_NOMINAL;
+  int i;
+  memset(s, 0, sizeof *s);
+  for (i = 0; i < 18; ++i) s->J[i] = J0[i];
+  for (i = 0; i < 6; ++i) s->foot_force[3 * i + 2] = HEXOCP_TOTAL_MASS * GRAVITY / 6;
+}
+
+/* one gait cycle and EXTRA seconds of the preset table2 (cycle starts, lift-offs, touchdowns) */
+static int default_ticks(void) {
+  hexocp_parameters_t par;
+  hexocp_parameters_table2(&par);
+  return (int) ((par.T + EXTRA) / par.dt + 0.5);
+}
+
+/* The bits that fail a run: every "not ok" bit but RATE_LIMITED. In this world the load moves from
+   one tripod to the other within one tick, so the force schemes drive the new support feet at the
+   velocity limit for a few ticks after each support change (the same happens in the MuJoCo
+   simulation); the safety layer's rate limit is then doing its job and the targets stay safe. */
+#define RUN_FAILS (HEXOCP_STATUS_ERRORS & ~HEXOCP_STATUS_RATE_LIMITED)
+
+/* runs `ticks` ticks of `scheme` in the world; 0 if no status has a RUN_FAILS bit and every target
+   is finite */
+static int run_scheme(hexocp_controller_t *ctl, hexocp_scheme_t scheme, const char *name, int ticks, int quiet) {
+  hexocp_parameters_t par;
+  hexocp_sensors_t s;
+  double J[18];
+  char text[HEXOCP_STATUS_STRING_SIZE];
+  int k, i, st, limited = 0;
+  hexocp_parameters_table2(&par);
+  standing(&s);
+  st = hexocp_controller_init(ctl, scheme, &par, &s);
+  if (st != 0) {
+    fprintf(stderr, "%s: init failed: %s\n", name, hexocp_status_string(st, text));
+    return 1;
+  }
+  for (k = 0; k < ticks; ++k) {
+    st = hexocp_controller_step(ctl, &s, J);
+    for (i = 0; i < 18; ++i) {
+      if (!(J[i] == J[i]) || J[i] > DBL_MAX || J[i] < -DBL_MAX) st |= HEXOCP_STATUS_BAD_CALL;
+    }
+    if (st & RUN_FAILS) {
+      fprintf(stderr, "%s: tick %d: status %d %s\n", name, k, st, hexocp_status_string(st, text));
+      return 1;
+    }
+    limited += (st & HEXOCP_STATUS_RATE_LIMITED) != 0;
+    world(ctl, J, &s);
+  }
+  if (!quiet) {
+    printf("%s: %d ticks, status ok (%d rate limited), J_target[0..2] = %.4f %.4f %.4f\n", name, ticks, limited,
+           J[0], J[1], J[2]);
+  }
+  return 0;
+}
+"""
+
+
+def _api_prelude() -> str:
+    return "#define EXTRA " + c_number(EXTRA_SECONDS) + "\n" + _WORLD
+
+
+def _scheme_enum(name: str) -> str:
+    from .c_api import SCHEMES
+
+    for s, t in SCHEMES:
+        if t == name:
+            return f"HEXOCP_SCHEME_{s}"
+    raise KeyError(name)
+
+
+def _test_controller() -> str:
+    """C test of the API: two controllers side by side give what each gives alone (no shared state),
+    bad calls are flagged, the status string names the bits."""
+    return r"""static int test_hexocp_controller(void) {
+  static hexocp_controller_t a, b, a2, b2;
+  static double Ja[400][18], Jb[400][18];
+  hexocp_parameters_t par;
+  hexocp_sensors_t sa, sb, sa2, sb2;
+  double J[18];
+  char text[HEXOCP_STATUS_STRING_SIZE];
+  int k, fails = 0;
+  hexocp_parameters_table2(&par);
+  standing(&sa);
+  standing(&sb);
+  sb.tau[1] = 0.01; /* b is tilted: a different command */
+  /* alone: a, then b (two WF controllers: each with its own OSQP workspace) */
+  if (hexocp_controller_init(&a, HEXOCP_SCHEME_WF, &par, &sa) ||
+      hexocp_controller_init(&b, HEXOCP_SCHEME_WF, &par, &sb))
+    return fail("hexocp_controller", "init failed");
+  for (k = 0; k < 400; ++k) {
+    hexocp_controller_step(&a, &sa, Ja[k]);
+    world(&a, Ja[k], &sa);
+  }
+  for (k = 0; k < 400; ++k) {
+    hexocp_controller_step(&b, &sb, Jb[k]);
+    world(&b, Jb[k], &sb);
+  }
+  /* side by side, tick for tick */
+  standing(&sa2);
+  standing(&sb2);
+  sb2.tau[1] = 0.01;
+  hexocp_controller_init(&a2, HEXOCP_SCHEME_WF, &par, &sa2);
+  hexocp_controller_init(&b2, HEXOCP_SCHEME_WF, &par, &sb2);
+  for (k = 0; k < 400; ++k) {
+    double J1[18], J2[18];
+    hexocp_controller_step(&a2, &sa2, J1);
+    hexocp_controller_step(&b2, &sb2, J2);
+    if (memcmp(J1, Ja[k], sizeof J1) != 0 || memcmp(J2, Jb[k], sizeof J2) != 0) {
+      fails += fail("hexocp_controller", "two controllers side by side differ from each alone");
+      break;
+    }
+    world(&a2, J1, &sa2);
+    world(&b2, J2, &sb2);
+  }
+  if (memcmp(Ja[399], Jb[399], sizeof J) == 0) fails += fail("hexocp_controller", "a and b should differ");
+  /* bad calls */
+  if (hexocp_controller_init(0, HEXOCP_SCHEME_WT, &par, &sa) != HEXOCP_STATUS_BAD_CALL ||
+      hexocp_controller_init(&a, HEXOCP_N_SCHEMES, &par, &sa) != HEXOCP_STATUS_BAD_CALL ||
+      hexocp_controller_step(&a, &sa, J) != HEXOCP_STATUS_BAD_CALL || /* a is not initialised now */
+      hexocp_controller_step(0, &sa, J) != HEXOCP_STATUS_BAD_CALL)
+    fails += fail("hexocp_controller", "a bad call is not flagged");
+  /* a non-finite sensor: flagged, finite targets */
+  hexocp_controller_init(&a, HEXOCP_SCHEME_WT, &par, &sa);
+  sa.J[4] = 1e300;
+  sa.tau[2] = HUGE_VAL;
+  if (!(hexocp_controller_step(&a, &sa, J) & HEXOCP_STATUS_SENSOR_NONFINITE) || !all_finite(J, 18))
+    fails += fail("hexocp_controller", "a non-finite sensor is not flagged");
+  if (strcmp(hexocp_status_string(0, text), "OK") != 0 ||
+      strcmp(hexocp_status_string(HEXOCP_STATUS_RATE_LIMITED | HEXOCP_STATUS_IK_FAILED, text),
+             "IK_FAILED|RATE_LIMITED") != 0)
+    fails += fail("hexocp_controller", "hexocp_status_string");
+  return fails;
+}
+"""
+
+
+def _test_tick(g) -> str:
+    """C test of a tick: the API of its function, then one gait cycle from its initial memory."""
+    name, spec = g.spec.name, g.spec
+    lines = [f"static int test_{name}(void) {{", "  static hexocp_controller_t ctl;", "  int fails = 0;"]
+    lines += [
+        f'  fails += check_api("{name}", {name}_n_in(), {name}_n_out(), {len(spec.inputs)}, '
+        f"{len(spec.outputs)}, {name}_work);"
+    ]
+    for kind, ports in (("in", spec.inputs), ("out", spec.outputs)):
+        for i, p in enumerate(ports):
+            lines.append(
+                f'  fails += check_dense("{name}", "{p.name}", {name}_sparsity_{kind}({i}), {p.rows}, {p.cols});'
+            )
+    lines += [
+        "  if (fails) return fails;",
+        f'  return run_scheme(&ctl, {_scheme_enum(name)}, "{name}", default_ticks(), 1);',
+        "}",
+    ]
+    return "\n".join(lines)
 
 
 # -- the example ---------------------------------------------------------------------------------
@@ -432,7 +629,7 @@ def _example_status_checks(gens, skip) -> str:
     """Call every other function on its nominal input: finite outputs, status 0."""
     blocks = []
     for g in gens:
-        if g.spec.name in skip:
+        if g.spec.name in skip or not g.nominal:
             continue
         body = _io_decls(g, g.nominal["default"], prefix=f"{g.spec.name}_")
         body += _bind(g, prefix=f"{g.spec.name}_") + _call(g.spec.name)
@@ -481,9 +678,8 @@ def _example_wt(robot, g) -> str:
         )
     sens_layout = sens_p.layout or (SENSORS if sens_p.size == SENSORS.size else None)
     par_layout = par_p.layout or (PARAMETERS if par_p.size == PARAMETERS.size else None)
-    memory0, sensors0, params0 = (
-        column_major(x, p) for x, p in zip(g.nominal["default"][:3], spec.inputs[:3], strict=True)
-    )
+    inputs = g.nominal["default"] if g.nominal else _tick_inputs(robot, g)
+    memory0, sensors0, params0 = (column_major(x, p) for x, p in zip(inputs[:3], spec.inputs[:3], strict=True))
     dt_field, T_field = _field_offset(par_layout, "dt"), _field_offset(par_layout, "T")
     ticks = EXAMPLE_TICKS
     if dt_field and T_field and params0[dt_field[0]] > 0:
@@ -541,7 +737,27 @@ def example_main(robot, gens, sizes) -> str:
     """``example/main.c``: exercises the library and returns non-zero on a bad status."""
     by_name = {g.spec.name: g for g in gens}
     parts, calls, skip = [], [], set()
-    wt = "hexocp_wt_step" in by_name
+    api = has_api(gens)
+    wt = "hexocp_wt_step" in by_name and not api
+    if api:
+        from .c_api import SCHEMES
+
+        runs = "\n".join(
+            f'  if (run_scheme(&ctl, HEXOCP_SCHEME_{s}, "{t}", ticks, 0) != 0) return 1;' for s, t in SCHEMES
+        )
+        parts.append(
+            _api_prelude()
+            + f"""
+/* every scheme through the typed API, one after the other on one static controller */
+static int schemes(int ticks) {{
+  static hexocp_controller_t ctl;
+{runs}
+  return 0;
+}}
+"""
+        )
+        calls.append("schemes(ticks)")
+        skip |= {t for _, t in SCHEMES} | {"hexocp_initial_memory"}
     if wt:
         parts.append(_example_wt(robot, by_name["hexocp_wt_step"]))
         calls.append("wt_trace(ticks)")
@@ -560,9 +776,10 @@ def example_main(robot, gens, sizes) -> str:
         f'  if ({c} != 0) {{\n    fprintf(stderr, "example: {c.split("(")[0]} failed\\n");\n    return 1;\n  }}'
         for c in calls
     )
-    if wt:
+    if wt or api:
         signature = "int main(int argc, char **argv)"
-        run = "  int ticks = argc > 1 ? atoi(argv[1]) : WT_TICKS;\n" + run
+        default = "default_ticks()" if api else "WT_TICKS"
+        run = f"  int ticks = argc > 1 ? atoi(argv[1]) : {default};\n" + run
     else:
         signature = "int main(void)"
     helpers = _helpers_for("\n".join(parts))
@@ -574,7 +791,7 @@ def example_main(robot, gens, sizes) -> str:
 #include <stdlib.h>
 #include <string.h>
 
-#include "hexocp.h"
+#include "{"hexocp_controller.h" if api else "hexocp.h"}"
 
 {_static_work(gens)}
 {helpers}
@@ -590,12 +807,24 @@ def example_main(robot, gens, sizes) -> str:
 # -- CMake and README ------------------------------------------------------------------------------
 
 
-def cmake_lists(gens) -> str:
-    """``CMakeLists.txt``: static library ``hexocp``, ``hexocp_example``, ctest tests."""
+def cmake_lists(gens, sources) -> str:
+    """``CMakeLists.txt``: static library ``hexocp`` (every source, one object each, built in
+    parallel with ``cmake --build build -j``), ``hexocp_example``, ctest tests."""
+    from .force_qp import OSQP_FLAGS
+    from .options import GENERATED_EXTRA_FLAGS, STRICT_FLAGS
+
+    osqp_extra = " ".join(f for f in OSQP_FLAGS if f not in STRICT_FLAGS and f not in GENERATED_EXTRA_FLAGS)
     tests = "\n".join(f"  add_test(NAME {g.spec.name} COMMAND test_hexocp {g.spec.name})" for g in gens)
+    listed = "\n  ".join(src["path"] for src in sources)
+    groups = []
+    for group, var in (("generated", "HEXOCP_GENERATED_FLAGS"), ("osqp", "HEXOCP_OSQP_FLAGS")):
+        members = [src["path"] for src in sources if src["flags"] == group]
+        if members:
+            joined = "\n  ".join(members)
+            groups.append(f'set_source_files_properties(\n  {joined}\n  PROPERTIES COMPILE_OPTIONS "${{{var}}}")')
     return f"""# Generated by `hexocp codegen`: do not edit, regenerate.
 # Static library of the generated controller functions, the example, and the C tests:
-#   cmake -S . -B build && cmake --build build && ctest --test-dir build
+#   cmake -S . -B build && cmake --build build -j && ctest --test-dir build
 cmake_minimum_required(VERSION 3.13)
 project(hexocp_solvers LANGUAGES C)
 
@@ -611,16 +840,25 @@ option(HEXOCP_BUILD_TESTS "build the C tests" ON)
 
 set(HEXOCP_STRICT_FLAGS "")
 set(HEXOCP_GENERATED_FLAGS "")
+set(HEXOCP_OSQP_FLAGS "")
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   set(HEXOCP_STRICT_FLAGS -Wall -Wextra -Werror -pedantic)
   # CasADi's generated functions leave iw, w and mem unused (acados issue #13, casadi issue #1741):
-  # the only relaxation, and only for the generated source.
+  # the only relaxation of the generated sources.
   set(HEXOCP_GENERATED_FLAGS ${{HEXOCP_STRICT_FLAGS}} -Wno-unused-parameter)
+  # OSQP's own sources (force_qp/): the relaxations of hexocp/embedded/force_qp.py
+  set(HEXOCP_OSQP_FLAGS ${{HEXOCP_GENERATED_FLAGS}} {osqp_extra})
 endif()
 
-add_library(hexocp STATIC hexocp.c)
-target_include_directories(hexocp PUBLIC ${{CMAKE_CURRENT_SOURCE_DIR}})
-target_compile_options(hexocp PRIVATE ${{HEXOCP_GENERATED_FLAGS}})
+# one object per source: a program links only the objects whose functions it calls
+add_library(hexocp STATIC
+  {listed}
+)
+target_include_directories(hexocp PUBLIC
+  ${{CMAKE_CURRENT_SOURCE_DIR}} ${{CMAKE_CURRENT_SOURCE_DIR}}/force_qp
+  ${{CMAKE_CURRENT_SOURCE_DIR}}/force_qp/inc/public ${{CMAKE_CURRENT_SOURCE_DIR}}/force_qp/inc/private)
+target_compile_options(hexocp PRIVATE ${{HEXOCP_STRICT_FLAGS}})
+{chr(10).join(groups)}
 set_target_properties(hexocp PROPERTIES POSITION_INDEPENDENT_CODE ON)
 find_library(HEXOCP_LIBM m)
 if(HEXOCP_LIBM)
@@ -643,6 +881,21 @@ if(HEXOCP_BUILD_TESTS)
     add_test(NAME example COMMAND hexocp_example)
   endif()
 endif()
+"""
+
+
+def umbrella_header(gens, units) -> str:
+    """``hexocp.h``: includes the header of every generated function (public and shared)."""
+    names = sorted({u.name for u in units} | {g.spec.name for g in gens})
+    includes = "\n".join(f'#include "{n}.h"' for n in names)
+    return f"""/* The generated functions of hexocp, one header each (every function is in its own source,
+ * hexocp_<name>.c). Generated by `hexocp codegen`: do not edit, regenerate. */
+#ifndef HEXOCP_H
+#define HEXOCP_H
+
+{includes}
+
+#endif /* HEXOCP_H */
 """
 
 
@@ -708,7 +961,9 @@ def bench_harness(gens, cases) -> str:
         cases: ``[(case name, Generated, inputs)]``.
 
     Prints one line ``BATCH <case> <calls> <ns per call>`` per batch. Usage:
-    ``bench [batches] [target ns per batch]``.
+    ``bench [batches] [target ns per batch]``. Compiled with ``-DHEXOCP_CALLGRIND`` and run as
+    ``valgrind --tool=callgrind --collect-atstart=no bench callgrind N``, it calls each case N times
+    with callgrind's collection on, and dumps the counts of each case under its name.
     """
     blocks = []
     for k, (case, g, inputs) in enumerate(cases):
@@ -728,11 +983,17 @@ def bench_harness(gens, cases) -> str:
 #include <stdlib.h>
 #include <time.h>
 
+#include <string.h>
+
 #include "hexocp.h"
+#ifdef HEXOCP_CALLGRIND
+#include <valgrind/callgrind.h>
+#endif
 
 {_static_work(gens)}
 
 typedef int (*hx_fn)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);
+static long count_calls = 0; /* > 0: count instructions (callgrind) instead of timing */
 static volatile casadi_real sink;
 
 static double now_ns(void) {{
@@ -745,6 +1006,18 @@ static void run(const char *name, hx_fn f, int mem, int batches, double target_n
   long n = 1, i;
   int b;
   double t0, t1;
+  if (count_calls > 0) {{
+    f(arg, res, iw, w, mem); /* one call outside the count */
+#ifdef HEXOCP_CALLGRIND
+    CALLGRIND_TOGGLE_COLLECT;
+    for (i = 0; i < count_calls; ++i) f(arg, res, iw, w, mem);
+    CALLGRIND_TOGGLE_COLLECT;
+    CALLGRIND_DUMP_STATS_AT(name);
+#endif
+    printf("COUNTED %s %ld\\n", name, count_calls);
+    sink = res[0][0];
+    return;
+  }}
   for (;;) {{ /* calls per batch: the first power of two that lasts target_ns */
     t0 = now_ns();
     for (i = 0; i < n; ++i) f(arg, res, iw, w, mem);
@@ -764,45 +1037,118 @@ static void run(const char *name, hx_fn f, int mem, int batches, double target_n
 int main(int argc, char **argv) {{
   int batches = argc > 1 ? atoi(argv[1]) : 20;
   double target_ns = argc > 2 ? atof(argv[2]) : 2e5;
+  if (argc > 2 && strcmp(argv[1], "callgrind") == 0) {{
+    count_calls = atol(argv[2]);
+    batches = 0;
+  }}
 {chr(10).join(blocks)}
   return 0;
 }}
 """
 
 
-__all__ = ["bench_harness", "c_array", "c_number", "c_tests", "cmake_lists", "column_major", "example_main", "readme"]
+__all__ = [
+    "bench_harness",
+    "c_array",
+    "c_number",
+    "c_tests",
+    "cmake_lists",
+    "column_major",
+    "composed_tick",
+    "example_main",
+    "readme",
+    "umbrella_header",
+]
 
 
-def force_qp_cmake(sources: list[str]) -> str:
-    """CMake for the embedded OSQP force QP of scheme WF (``force_qp/``, :mod:`hexocp.embedded.force_qp`).
+def composed_tick(tick, spec, sizes, qp_sz_w):
+    """``(source, header, work sizes)`` of a tick composed in C (:func:`hexocp.embedded.ticks.tick_source`)."""
+    from .ticks import tick_source
 
-    Each group of sources gets its own flags: the hand-written solve wrapper the strict ones, the
-    CasADi-generated data function ``-Wno-unused-parameter`` more, OSQP's own sources the four
-    relaxations documented in :mod:`hexocp.embedded.force_qp`.
+    return tick_source(tick, spec, sizes, qp_sz_w)
+
+
+def fuzz_harness() -> str:
+    """``tests/fuzz_controller.c``: a libFuzzer target driving ``hexocp_controller_step`` of every
+    scheme from fuzzed sensors and parameters (build with ``clang -fsanitize=fuzzer,address,undefined``).
+
+    The input selects a scheme and a number of ticks, then gives the doubles of the sensors and of
+    the parameters: each either raw (any bit pattern: NaN, inf, subnormal, huge) or a bounded change
+    of a standing robot's sensors and of the preset table2, so that the fuzzer reaches both the
+    guards and the ordinary paths. It aborts (a crash for libFuzzer) when a target is not finite.
     """
-    from .force_qp import OSQP_FLAGS
+    return r"""/* libFuzzer target of the typed controller API: every scheme, fuzzed sensors and parameters.
+ * Generated by `hexocp codegen` (hexocp/embedded/templates.py): do not edit, regenerate.
+ *   clang -fsanitize=fuzzer,address,undefined ... tests/fuzz_controller.c <library sources>
+ * It aborts when a joint target is not finite; the sanitizers report any undefined behaviour. */
+#include <float.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
 
-    osqp_extra = " ".join(f for f in OSQP_FLAGS if f.startswith("-Wno-") and f != "-Wno-unused-parameter")
-    own = ("force_qp/force_qp_solve.c", "force_qp/force_qp_data.c")
-    osqp = [s for s in sources if s.endswith(".c") and s not in own]
-    listed = "\n  ".join(s for s in sources if s.endswith(".c"))
-    return f"""
-# The embedded OSQP force-distribution QP of scheme WF (hexocp.embedded.force_qp), in force_qp/.
-if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
-  set(HEXOCP_OSQP_FLAGS ${{HEXOCP_GENERATED_FLAGS}} {osqp_extra})
-endif()
-add_library(hexocp_force_qp STATIC
-  {listed}
-)
-target_include_directories(hexocp_force_qp PUBLIC
-  ${{CMAKE_CURRENT_SOURCE_DIR}}/force_qp ${{CMAKE_CURRENT_SOURCE_DIR}}/force_qp/inc/public
-  ${{CMAKE_CURRENT_SOURCE_DIR}}/force_qp/inc/private)
-set_source_files_properties(force_qp/force_qp_solve.c PROPERTIES COMPILE_OPTIONS "${{HEXOCP_STRICT_FLAGS}}")
-set_source_files_properties(force_qp/force_qp_data.c PROPERTIES COMPILE_OPTIONS "${{HEXOCP_GENERATED_FLAGS}}")
-set_source_files_properties(
-  {" ".join(osqp)}
-  PROPERTIES COMPILE_OPTIONS "${{HEXOCP_OSQP_FLAGS}}")
-if(HEXOCP_LIBM)
-  target_link_libraries(hexocp_force_qp PUBLIC ${{HEXOCP_LIBM}})
-endif()
+#include "hexocp_controller.h"
+
+#define MAX_TICKS 40
+#define GRAVITY 9.81
+
+static hexocp_controller_t ctl;
+
+/* the next double of the input: raw bits, or base + (byte - 128) / 128 * scale */
+static double next(const uint8_t **p, size_t *n, double base, double scale) {
+  double x = base;
+  if (*n < 1) return x;
+  if (((*p)[0] & 7) == 0 && *n >= 9) { /* one time in eight: raw bits */
+    memcpy(&x, *p + 1, sizeof x);
+    *p += 9;
+    *n -= 9;
+    return x;
+  }
+  x = base + ((double) (*p)[0] - 128.0) / 128.0 * scale;
+  *p += 1;
+  *n -= 1;
+  return x;
+}
+
+static void fill(double *v, int size, const double *base, double scale, const uint8_t **p, size_t *n) {
+  int i;
+  for (i = 0; i < size; ++i) v[i] = next(p, n, base[i], scale * (base[i] != 0 ? base[i] : 1.0));
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+  static const double J0[18] = HEXOCP_J_NOMINAL;
+  hexocp_parameters_t par, par0;
+  hexocp_sensors_t s, s0;
+  double J[18], v[HEXOCP_N_PARAMETERS], v0[HEXOCP_N_PARAMETERS];
+  hexocp_scheme_t scheme;
+  int ticks, k, i;
+  if (size < 2) return 0;
+  scheme = (hexocp_scheme_t) (data[0] % HEXOCP_N_SCHEMES);
+  ticks = 1 + data[1] % MAX_TICKS;
+  data += 2;
+  size -= 2;
+  memset(&s0, 0, sizeof s0);
+  for (i = 0; i < 18; ++i) s0.J[i] = J0[i];
+  for (i = 0; i < 6; ++i) s0.foot_force[3 * i + 2] = HEXOCP_TOTAL_MASS * GRAVITY / 6;
+  hexocp_parameters_table2(&par0);
+  /* the parameters: the preset, each value changed by up to 50 % (or raw) */
+  hexocp_parameters_pack(&par0, v0);
+  memcpy(v, v0, sizeof v);
+  fill(v, HEXOCP_N_PARAMETERS, v0, 0.5, &data, &size);
+  hexocp_parameters_unpack(v, &par);
+  s = s0;
+  hexocp_controller_init(&ctl, scheme, &par, &s);
+  for (k = 0; k < ticks; ++k) {
+    double sv[HEXOCP_N_SENSORS], sv0[HEXOCP_N_SENSORS];
+    hexocp_sensors_pack(&s0, sv0);
+    memcpy(sv, sv0, sizeof sv);
+    fill(sv, HEXOCP_N_SENSORS, sv0, 0.2, &data, &size);
+    hexocp_sensors_unpack(sv, &s);
+    hexocp_controller_step(&ctl, &s, J);
+    for (i = 0; i < 18; ++i) {
+      if (!(J[i] == J[i]) || J[i] > DBL_MAX || J[i] < -DBL_MAX) abort();
+    }
+    for (i = 0; i < 18; ++i) s0.J[i] = J[i]; /* perfect tracking of the finite targets */
+  }
+  return 0;
+}
 """
