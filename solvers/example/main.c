@@ -9,14 +9,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "hexocp.h"
+#include "hexocp_controller.h"
 
 #define HX_MAX(a, b) ((a) > (b) ? (a) : (b))
 /* one static work area, large enough for every generated function (from the *_SZ_* macros) */
-#define SZ_ARG HX_MAX(hexocp_wt_step_SZ_ARG, HX_MAX(hexocp_wt_ocp_step_SZ_ARG, HX_MAX(hexocp_wo_step_SZ_ARG, HX_MAX(hexocp_slope_SZ_ARG, HX_MAX(hexocp_ik_SZ_ARG, HX_MAX(hexocp_fk_SZ_ARG, HX_MAX(hexocp_domain_SZ_ARG, HX_MAX(hexocp_attitude_ocp_SZ_ARG, HX_MAX(hexocp_attitude_eval_SZ_ARG, HX_MAX(hexocp_attitude_coeffs_SZ_ARG, 0))))))))))
-#define SZ_RES HX_MAX(hexocp_wt_step_SZ_RES, HX_MAX(hexocp_wt_ocp_step_SZ_RES, HX_MAX(hexocp_wo_step_SZ_RES, HX_MAX(hexocp_slope_SZ_RES, HX_MAX(hexocp_ik_SZ_RES, HX_MAX(hexocp_fk_SZ_RES, HX_MAX(hexocp_domain_SZ_RES, HX_MAX(hexocp_attitude_ocp_SZ_RES, HX_MAX(hexocp_attitude_eval_SZ_RES, HX_MAX(hexocp_attitude_coeffs_SZ_RES, 0))))))))))
-#define SZ_IW HX_MAX(hexocp_wt_step_SZ_IW, HX_MAX(hexocp_wt_ocp_step_SZ_IW, HX_MAX(hexocp_wo_step_SZ_IW, HX_MAX(hexocp_slope_SZ_IW, HX_MAX(hexocp_ik_SZ_IW, HX_MAX(hexocp_fk_SZ_IW, HX_MAX(hexocp_domain_SZ_IW, HX_MAX(hexocp_attitude_ocp_SZ_IW, HX_MAX(hexocp_attitude_eval_SZ_IW, HX_MAX(hexocp_attitude_coeffs_SZ_IW, 0))))))))))
-#define SZ_W HX_MAX(hexocp_wt_step_SZ_W, HX_MAX(hexocp_wt_ocp_step_SZ_W, HX_MAX(hexocp_wo_step_SZ_W, HX_MAX(hexocp_slope_SZ_W, HX_MAX(hexocp_ik_SZ_W, HX_MAX(hexocp_fk_SZ_W, HX_MAX(hexocp_domain_SZ_W, HX_MAX(hexocp_attitude_ocp_SZ_W, HX_MAX(hexocp_attitude_eval_SZ_W, HX_MAX(hexocp_attitude_coeffs_SZ_W, 0))))))))))
+#define SZ_ARG HX_MAX(hexocp_wv_step_SZ_ARG, HX_MAX(hexocp_wt_step_SZ_ARG, HX_MAX(hexocp_wt_ocp_step_SZ_ARG, HX_MAX(hexocp_wo_step_SZ_ARG, HX_MAX(hexocp_wfv_step_SZ_ARG, HX_MAX(hexocp_wft_step_SZ_ARG, HX_MAX(hexocp_wf_step_SZ_ARG, HX_MAX(hexocp_slope_SZ_ARG, HX_MAX(hexocp_initial_memory_SZ_ARG, HX_MAX(hexocp_ik_SZ_ARG, HX_MAX(hexocp_fk_SZ_ARG, HX_MAX(hexocp_domain_SZ_ARG, HX_MAX(hexocp_attitude_ocp_SZ_ARG, HX_MAX(hexocp_attitude_eval_SZ_ARG, HX_MAX(hexocp_attitude_coeffs_SZ_ARG, 0)))))))))))))))
+#define SZ_RES HX_MAX(hexocp_wv_step_SZ_RES, HX_MAX(hexocp_wt_step_SZ_RES, HX_MAX(hexocp_wt_ocp_step_SZ_RES, HX_MAX(hexocp_wo_step_SZ_RES, HX_MAX(hexocp_wfv_step_SZ_RES, HX_MAX(hexocp_wft_step_SZ_RES, HX_MAX(hexocp_wf_step_SZ_RES, HX_MAX(hexocp_slope_SZ_RES, HX_MAX(hexocp_initial_memory_SZ_RES, HX_MAX(hexocp_ik_SZ_RES, HX_MAX(hexocp_fk_SZ_RES, HX_MAX(hexocp_domain_SZ_RES, HX_MAX(hexocp_attitude_ocp_SZ_RES, HX_MAX(hexocp_attitude_eval_SZ_RES, HX_MAX(hexocp_attitude_coeffs_SZ_RES, 0)))))))))))))))
+#define SZ_IW HX_MAX(hexocp_wv_step_SZ_IW, HX_MAX(hexocp_wt_step_SZ_IW, HX_MAX(hexocp_wt_ocp_step_SZ_IW, HX_MAX(hexocp_wo_step_SZ_IW, HX_MAX(hexocp_wfv_step_SZ_IW, HX_MAX(hexocp_wft_step_SZ_IW, HX_MAX(hexocp_wf_step_SZ_IW, HX_MAX(hexocp_slope_SZ_IW, HX_MAX(hexocp_initial_memory_SZ_IW, HX_MAX(hexocp_ik_SZ_IW, HX_MAX(hexocp_fk_SZ_IW, HX_MAX(hexocp_domain_SZ_IW, HX_MAX(hexocp_attitude_ocp_SZ_IW, HX_MAX(hexocp_attitude_eval_SZ_IW, HX_MAX(hexocp_attitude_coeffs_SZ_IW, 0)))))))))))))))
+#define SZ_W HX_MAX(hexocp_wv_step_SZ_W, HX_MAX(hexocp_wt_step_SZ_W, HX_MAX(hexocp_wt_ocp_step_SZ_W, HX_MAX(hexocp_wo_step_SZ_W, HX_MAX(hexocp_wfv_step_SZ_W, HX_MAX(hexocp_wft_step_SZ_W, HX_MAX(hexocp_wf_step_SZ_W, HX_MAX(hexocp_slope_SZ_W, HX_MAX(hexocp_initial_memory_SZ_W, HX_MAX(hexocp_ik_SZ_W, HX_MAX(hexocp_fk_SZ_W, HX_MAX(hexocp_domain_SZ_W, HX_MAX(hexocp_attitude_ocp_SZ_W, HX_MAX(hexocp_attitude_eval_SZ_W, HX_MAX(hexocp_attitude_coeffs_SZ_W, 0)))))))))))))))
 static const casadi_real *arg[SZ_ARG + 1];
 static casadi_real *res[SZ_RES + 1];
 static casadi_int iw[SZ_IW + 1]; /* + 1: never an array of length 0 */
@@ -48,43 +48,88 @@ static int status_ok(const casadi_real *x, int n, long mask) {
   return 1;
 }
 
-/* the WT controller in closed loop: rigid ground, perfect position tracking */
-#define WT_TICKS 11000
-static int wt_trace(int ticks) {
-  static const casadi_real memory0[258] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., -0.3700302545, -0.233250300913, -0.386733600857, 0.31923844619, 0.303813417156, 0.393636514402, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.};
-  static const casadi_real sensors0[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.};
-  static const casadi_real parameters[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001};
-  static casadi_real memory[258], memory_next[258], sensors[45];
-  static casadi_real J_target[18], status[1];
-  int k, j = 0, mem, rc;
-  memcpy(memory, memory0, sizeof memory);
-  memcpy(sensors, sensors0, sizeof sensors);
-  mem = hexocp_wt_step_checkout();
-  for (k = 0; k < ticks; ++k) {
-    arg[0] = memory;
-    arg[1] = sensors;
-    arg[2] = parameters;
-    res[0] = memory_next;
-    res[1] = J_target;
-    res[2] = status;
-    rc = hexocp_wt_step(arg, res, iw, w, mem);
-    if (rc != 0 || !all_finite(memory_next, 258) || !all_finite(J_target, 18)) {
-      fprintf(stderr, "tick %d: hexocp_wt_step failed\n", k);
-      hexocp_wt_step_release(mem);
-      return 1;
-    }
-    if (!status_ok(status, 1, 8447L)) {
-      fprintf(stderr, "tick %d: hexocp_wt_step status %g\n", k, status[0]);
-      hexocp_wt_step_release(mem);
-      return 1;
-    }
-    memcpy(memory, memory_next, sizeof memory);
-    for (j = 0; j < 18; ++j) sensors[9 + j] = J_target[j]; /* perfect position tracking */
+#define EXTRA 1.
+/* rigid ground, perfect position tracking: the joints measured at a tick are the last targets,
+   the IMU reads a level body, and each support foot carries its share of the weight along z of C */
+#define GRAVITY 9.81
+static void world(const hexocp_controller_t *ctl, const double J[18], hexocp_sensors_t *s) {
+  int i, n = 0;
+  for (i = 0; i < 18; ++i) s->J[i] = J[i];
+  for (i = 0; i < 6; ++i) n += ctl->memory[HEXOCP_MEMORY_cycle_support + i] > 0.5;
+  for (i = 0; i < 6; ++i) {
+    int on = ctl->memory[HEXOCP_MEMORY_cycle_support + i] > 0.5;
+    s->foot_force[3 * i] = 0;
+    s->foot_force[3 * i + 1] = 0;
+    s->foot_force[3 * i + 2] = (on && n > 0) ? HEXOCP_TOTAL_MASS * GRAVITY / n : 0;
   }
-  (void) j;
-  hexocp_wt_step_release(mem);
-  printf("hexocp_wt_step: %d ticks, status ok, J_target[0..2] = %.4f %.4f %.4f\n", k, J_target[0], J_target[1],
-         J_target[2]);
+}
+
+/* a level robot standing on its six feet at the nominal joints */
+static void standing(hexocp_sensors_t *s) {
+  static const double J0[18] = HEXOCP_J_NOMINAL;
+  int i;
+  memset(s, 0, sizeof *s);
+  for (i = 0; i < 18; ++i) s->J[i] = J0[i];
+  for (i = 0; i < 6; ++i) s->foot_force[3 * i + 2] = HEXOCP_TOTAL_MASS * GRAVITY / 6;
+}
+
+/* one gait cycle and EXTRA seconds of the preset table2 (cycle starts, lift-offs, touchdowns) */
+static int default_ticks(void) {
+  hexocp_parameters_t par;
+  hexocp_parameters_table2(&par);
+  return (int) ((par.T + EXTRA) / par.dt + 0.5);
+}
+
+/* The bits that fail a run: every "not ok" bit but RATE_LIMITED. In this world the load moves from
+   one tripod to the other within one tick, so the force schemes drive the new support feet at the
+   velocity limit for a few ticks after each support change (the same happens in the MuJoCo
+   simulation); the safety layer's rate limit is then doing its job and the targets stay safe. */
+#define RUN_FAILS (HEXOCP_STATUS_ERRORS & ~HEXOCP_STATUS_RATE_LIMITED)
+
+/* runs `ticks` ticks of `scheme` in the world; 0 if no status has a RUN_FAILS bit and every target
+   is finite */
+static int run_scheme(hexocp_controller_t *ctl, hexocp_scheme_t scheme, const char *name, int ticks, int quiet) {
+  hexocp_parameters_t par;
+  hexocp_sensors_t s;
+  double J[18];
+  char text[HEXOCP_STATUS_STRING_SIZE];
+  int k, i, st, limited = 0;
+  hexocp_parameters_table2(&par);
+  standing(&s);
+  st = hexocp_controller_init(ctl, scheme, &par, &s);
+  if (st != 0) {
+    fprintf(stderr, "%s: init failed: %s\n", name, hexocp_status_string(st, text));
+    return 1;
+  }
+  for (k = 0; k < ticks; ++k) {
+    st = hexocp_controller_step(ctl, &s, J);
+    for (i = 0; i < 18; ++i) {
+      if (!(J[i] == J[i]) || J[i] > DBL_MAX || J[i] < -DBL_MAX) st |= HEXOCP_STATUS_BAD_CALL;
+    }
+    if (st & RUN_FAILS) {
+      fprintf(stderr, "%s: tick %d: status %d %s\n", name, k, st, hexocp_status_string(st, text));
+      return 1;
+    }
+    limited += (st & HEXOCP_STATUS_RATE_LIMITED) != 0;
+    world(ctl, J, &s);
+  }
+  if (!quiet) {
+    printf("%s: %d ticks, status ok (%d rate limited), J_target[0..2] = %.4f %.4f %.4f\n", name, ticks, limited,
+           J[0], J[1], J[2]);
+  }
+  return 0;
+}
+
+/* every scheme through the typed API, one after the other on one static controller */
+static int schemes(int ticks) {
+  static hexocp_controller_t ctl;
+  if (run_scheme(&ctl, HEXOCP_SCHEME_WO, "hexocp_wo_step", ticks, 0) != 0) return 1;
+  if (run_scheme(&ctl, HEXOCP_SCHEME_WF, "hexocp_wf_step", ticks, 0) != 0) return 1;
+  if (run_scheme(&ctl, HEXOCP_SCHEME_WV, "hexocp_wv_step", ticks, 0) != 0) return 1;
+  if (run_scheme(&ctl, HEXOCP_SCHEME_WT, "hexocp_wt_step", ticks, 0) != 0) return 1;
+  if (run_scheme(&ctl, HEXOCP_SCHEME_WFV, "hexocp_wfv_step", ticks, 0) != 0) return 1;
+  if (run_scheme(&ctl, HEXOCP_SCHEME_WFT, "hexocp_wft_step", ticks, 0) != 0) return 1;
+  if (run_scheme(&ctl, HEXOCP_SCHEME_WT_OCP, "hexocp_wt_ocp_step", ticks, 0) != 0) return 1;
   return 0;
 }
 
@@ -255,65 +300,13 @@ static int nominal_calls(void) {
     return 1;
   }
   printf("hexocp_slope: ok\n");
-  static const casadi_real hexocp_wo_step_in0[258] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
-  static const casadi_real hexocp_wo_step_in1[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* sensors [SI (see fields)] */
-  static const casadi_real hexocp_wo_step_in2[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001}; /* parameters [SI (see fields)] */
-  static casadi_real hexocp_wo_step_out0[258]; /* memory_next [SI (see fields)] */
-  static casadi_real hexocp_wo_step_out1[18]; /* J_target [m, m, rad] */
-  static casadi_real hexocp_wo_step_out2[1]; /* status [-] */
-  arg[0] = hexocp_wo_step_in0;
-  arg[1] = hexocp_wo_step_in1;
-  arg[2] = hexocp_wo_step_in2;
-  res[0] = hexocp_wo_step_out0;
-  res[1] = hexocp_wo_step_out1;
-  res[2] = hexocp_wo_step_out2;
-  hexocp_wo_step_incref();
-  mem = hexocp_wo_step_checkout();
-  rc = hexocp_wo_step(arg, res, iw, w, mem);
-  hexocp_wo_step_release(mem);
-  hexocp_wo_step_decref();
-  if (rc != 0) return 1;
-  if (!all_finite(hexocp_wo_step_out0, 258)) return 1;
-  if (!all_finite(hexocp_wo_step_out1, 18)) return 1;
-  if (!all_finite(hexocp_wo_step_out2, 1)) return 1;
-  if (!status_ok(hexocp_wo_step_out2, 1, 8447L)) {
-    fprintf(stderr, "hexocp_wo_step: bad status %g\n", hexocp_wo_step_out2[0]);
-    return 1;
-  }
-  printf("hexocp_wo_step: ok\n");
-  static const casadi_real hexocp_wt_ocp_step_in0[258] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., -0.3700302545, -0.233250300913, -0.386733600857, 0.31923844619, 0.303813417156, 0.393636514402, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
-  static const casadi_real hexocp_wt_ocp_step_in1[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* sensors [SI (see fields)] */
-  static const casadi_real hexocp_wt_ocp_step_in2[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001}; /* parameters [SI (see fields)] */
-  static casadi_real hexocp_wt_ocp_step_out0[258]; /* memory_next [SI (see fields)] */
-  static casadi_real hexocp_wt_ocp_step_out1[18]; /* J_target [m, m, rad] */
-  static casadi_real hexocp_wt_ocp_step_out2[1]; /* status [-] */
-  arg[0] = hexocp_wt_ocp_step_in0;
-  arg[1] = hexocp_wt_ocp_step_in1;
-  arg[2] = hexocp_wt_ocp_step_in2;
-  res[0] = hexocp_wt_ocp_step_out0;
-  res[1] = hexocp_wt_ocp_step_out1;
-  res[2] = hexocp_wt_ocp_step_out2;
-  hexocp_wt_ocp_step_incref();
-  mem = hexocp_wt_ocp_step_checkout();
-  rc = hexocp_wt_ocp_step(arg, res, iw, w, mem);
-  hexocp_wt_ocp_step_release(mem);
-  hexocp_wt_ocp_step_decref();
-  if (rc != 0) return 1;
-  if (!all_finite(hexocp_wt_ocp_step_out0, 258)) return 1;
-  if (!all_finite(hexocp_wt_ocp_step_out1, 18)) return 1;
-  if (!all_finite(hexocp_wt_ocp_step_out2, 1)) return 1;
-  if (!status_ok(hexocp_wt_ocp_step_out2, 1, 8447L)) {
-    fprintf(stderr, "hexocp_wt_ocp_step: bad status %g\n", hexocp_wt_ocp_step_out2[0]);
-    return 1;
-  }
-  printf("hexocp_wt_ocp_step: ok\n");
   return 0;
 }
 
 int main(int argc, char **argv) {
-  int ticks = argc > 1 ? atoi(argv[1]) : WT_TICKS;
-  if (wt_trace(ticks) != 0) {
-    fprintf(stderr, "example: wt_trace failed\n");
+  int ticks = argc > 1 ? atoi(argv[1]) : default_ticks();
+  if (schemes(ticks) != 0) {
+    fprintf(stderr, "example: schemes failed\n");
     return 1;
   }
   if (kinematics_round_trip() != 0) {

@@ -15,6 +15,8 @@
 #ifndef HEXOCP_FORCE_QP_SOLVE_H
 #define HEXOCP_FORCE_QP_SOLVE_H
 
+#include "hexocp_force_qp_instance.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -39,6 +41,19 @@ int hexocp_force_qp_solve(const double* feet, const double* support, const doubl
 
 /* ADMM iterations of the last call (0 if no solve was attempted). */
 int hexocp_force_qp_iterations(void);
+
+/* Scratch doubles of one solve (the QP data and the work of force_qp_data). */
+#define HEXOCP_FORCE_QP_SZ_W 344
+
+/* The same solve on a workspace of its own (hexocp_force_qp_instance.h, set up once with
+ * hexocp_force_qp_init), with the scratch memory work[HEXOCP_FORCE_QP_SZ_W]: no global is used,
+ * so each controller can hold its own workspace. */
+int hexocp_force_qp_solve_ws(hexocp_force_qp_t* qp, const double* feet, const double* support,
+                             const double* normal, const double* com, const double* params,
+                             double* memory, double* forces_out, double* work);
+
+/* ADMM iterations of the last solve on qp (0 if none). */
+int hexocp_force_qp_iterations_ws(const hexocp_force_qp_t* qp);
 
 #ifdef __cplusplus
 } /* extern "C" */

@@ -8,14 +8,14 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "hexocp.h"
+#include "hexocp_controller.h"
 
 #define HX_MAX(a, b) ((a) > (b) ? (a) : (b))
 /* one static work area, large enough for every generated function (from the *_SZ_* macros) */
-#define SZ_ARG HX_MAX(hexocp_wt_step_SZ_ARG, HX_MAX(hexocp_wt_ocp_step_SZ_ARG, HX_MAX(hexocp_wo_step_SZ_ARG, HX_MAX(hexocp_slope_SZ_ARG, HX_MAX(hexocp_ik_SZ_ARG, HX_MAX(hexocp_fk_SZ_ARG, HX_MAX(hexocp_domain_SZ_ARG, HX_MAX(hexocp_attitude_ocp_SZ_ARG, HX_MAX(hexocp_attitude_eval_SZ_ARG, HX_MAX(hexocp_attitude_coeffs_SZ_ARG, 0))))))))))
-#define SZ_RES HX_MAX(hexocp_wt_step_SZ_RES, HX_MAX(hexocp_wt_ocp_step_SZ_RES, HX_MAX(hexocp_wo_step_SZ_RES, HX_MAX(hexocp_slope_SZ_RES, HX_MAX(hexocp_ik_SZ_RES, HX_MAX(hexocp_fk_SZ_RES, HX_MAX(hexocp_domain_SZ_RES, HX_MAX(hexocp_attitude_ocp_SZ_RES, HX_MAX(hexocp_attitude_eval_SZ_RES, HX_MAX(hexocp_attitude_coeffs_SZ_RES, 0))))))))))
-#define SZ_IW HX_MAX(hexocp_wt_step_SZ_IW, HX_MAX(hexocp_wt_ocp_step_SZ_IW, HX_MAX(hexocp_wo_step_SZ_IW, HX_MAX(hexocp_slope_SZ_IW, HX_MAX(hexocp_ik_SZ_IW, HX_MAX(hexocp_fk_SZ_IW, HX_MAX(hexocp_domain_SZ_IW, HX_MAX(hexocp_attitude_ocp_SZ_IW, HX_MAX(hexocp_attitude_eval_SZ_IW, HX_MAX(hexocp_attitude_coeffs_SZ_IW, 0))))))))))
-#define SZ_W HX_MAX(hexocp_wt_step_SZ_W, HX_MAX(hexocp_wt_ocp_step_SZ_W, HX_MAX(hexocp_wo_step_SZ_W, HX_MAX(hexocp_slope_SZ_W, HX_MAX(hexocp_ik_SZ_W, HX_MAX(hexocp_fk_SZ_W, HX_MAX(hexocp_domain_SZ_W, HX_MAX(hexocp_attitude_ocp_SZ_W, HX_MAX(hexocp_attitude_eval_SZ_W, HX_MAX(hexocp_attitude_coeffs_SZ_W, 0))))))))))
+#define SZ_ARG HX_MAX(hexocp_wv_step_SZ_ARG, HX_MAX(hexocp_wt_step_SZ_ARG, HX_MAX(hexocp_wt_ocp_step_SZ_ARG, HX_MAX(hexocp_wo_step_SZ_ARG, HX_MAX(hexocp_wfv_step_SZ_ARG, HX_MAX(hexocp_wft_step_SZ_ARG, HX_MAX(hexocp_wf_step_SZ_ARG, HX_MAX(hexocp_slope_SZ_ARG, HX_MAX(hexocp_initial_memory_SZ_ARG, HX_MAX(hexocp_ik_SZ_ARG, HX_MAX(hexocp_fk_SZ_ARG, HX_MAX(hexocp_domain_SZ_ARG, HX_MAX(hexocp_attitude_ocp_SZ_ARG, HX_MAX(hexocp_attitude_eval_SZ_ARG, HX_MAX(hexocp_attitude_coeffs_SZ_ARG, 0)))))))))))))))
+#define SZ_RES HX_MAX(hexocp_wv_step_SZ_RES, HX_MAX(hexocp_wt_step_SZ_RES, HX_MAX(hexocp_wt_ocp_step_SZ_RES, HX_MAX(hexocp_wo_step_SZ_RES, HX_MAX(hexocp_wfv_step_SZ_RES, HX_MAX(hexocp_wft_step_SZ_RES, HX_MAX(hexocp_wf_step_SZ_RES, HX_MAX(hexocp_slope_SZ_RES, HX_MAX(hexocp_initial_memory_SZ_RES, HX_MAX(hexocp_ik_SZ_RES, HX_MAX(hexocp_fk_SZ_RES, HX_MAX(hexocp_domain_SZ_RES, HX_MAX(hexocp_attitude_ocp_SZ_RES, HX_MAX(hexocp_attitude_eval_SZ_RES, HX_MAX(hexocp_attitude_coeffs_SZ_RES, 0)))))))))))))))
+#define SZ_IW HX_MAX(hexocp_wv_step_SZ_IW, HX_MAX(hexocp_wt_step_SZ_IW, HX_MAX(hexocp_wt_ocp_step_SZ_IW, HX_MAX(hexocp_wo_step_SZ_IW, HX_MAX(hexocp_wfv_step_SZ_IW, HX_MAX(hexocp_wft_step_SZ_IW, HX_MAX(hexocp_wf_step_SZ_IW, HX_MAX(hexocp_slope_SZ_IW, HX_MAX(hexocp_initial_memory_SZ_IW, HX_MAX(hexocp_ik_SZ_IW, HX_MAX(hexocp_fk_SZ_IW, HX_MAX(hexocp_domain_SZ_IW, HX_MAX(hexocp_attitude_ocp_SZ_IW, HX_MAX(hexocp_attitude_eval_SZ_IW, HX_MAX(hexocp_attitude_coeffs_SZ_IW, 0)))))))))))))))
+#define SZ_W HX_MAX(hexocp_wv_step_SZ_W, HX_MAX(hexocp_wt_step_SZ_W, HX_MAX(hexocp_wt_ocp_step_SZ_W, HX_MAX(hexocp_wo_step_SZ_W, HX_MAX(hexocp_wfv_step_SZ_W, HX_MAX(hexocp_wft_step_SZ_W, HX_MAX(hexocp_wf_step_SZ_W, HX_MAX(hexocp_slope_SZ_W, HX_MAX(hexocp_initial_memory_SZ_W, HX_MAX(hexocp_ik_SZ_W, HX_MAX(hexocp_fk_SZ_W, HX_MAX(hexocp_domain_SZ_W, HX_MAX(hexocp_attitude_ocp_SZ_W, HX_MAX(hexocp_attitude_eval_SZ_W, HX_MAX(hexocp_attitude_coeffs_SZ_W, 0)))))))))))))))
 static const casadi_real *arg[SZ_ARG + 1];
 static casadi_real *res[SZ_RES + 1];
 static casadi_int iw[SZ_IW + 1]; /* + 1: never an array of length 0 */
@@ -90,6 +90,78 @@ static int check_dense(const char *name, const char *port, const casadi_int *sp,
   if (sp[0] != rows || sp[1] != cols || sp[2] != 1) {
     fprintf(stderr, "%s: %s is not a dense %dx%d port\n", name, port, (int) rows, (int) cols);
     return 1;
+  }
+  return 0;
+}
+
+#define EXTRA 1.
+/* rigid ground, perfect position tracking: the joints measured at a tick are the last targets,
+   the IMU reads a level body, and each support foot carries its share of the weight along z of C */
+#define GRAVITY 9.81
+static void world(const hexocp_controller_t *ctl, const double J[18], hexocp_sensors_t *s) {
+  int i, n = 0;
+  for (i = 0; i < 18; ++i) s->J[i] = J[i];
+  for (i = 0; i < 6; ++i) n += ctl->memory[HEXOCP_MEMORY_cycle_support + i] > 0.5;
+  for (i = 0; i < 6; ++i) {
+    int on = ctl->memory[HEXOCP_MEMORY_cycle_support + i] > 0.5;
+    s->foot_force[3 * i] = 0;
+    s->foot_force[3 * i + 1] = 0;
+    s->foot_force[3 * i + 2] = (on && n > 0) ? HEXOCP_TOTAL_MASS * GRAVITY / n : 0;
+  }
+}
+
+/* a level robot standing on its six feet at the nominal joints */
+static void standing(hexocp_sensors_t *s) {
+  static const double J0[18] = HEXOCP_J_NOMINAL;
+  int i;
+  memset(s, 0, sizeof *s);
+  for (i = 0; i < 18; ++i) s->J[i] = J0[i];
+  for (i = 0; i < 6; ++i) s->foot_force[3 * i + 2] = HEXOCP_TOTAL_MASS * GRAVITY / 6;
+}
+
+/* one gait cycle and EXTRA seconds of the preset table2 (cycle starts, lift-offs, touchdowns) */
+static int default_ticks(void) {
+  hexocp_parameters_t par;
+  hexocp_parameters_table2(&par);
+  return (int) ((par.T + EXTRA) / par.dt + 0.5);
+}
+
+/* The bits that fail a run: every "not ok" bit but RATE_LIMITED. In this world the load moves from
+   one tripod to the other within one tick, so the force schemes drive the new support feet at the
+   velocity limit for a few ticks after each support change (the same happens in the MuJoCo
+   simulation); the safety layer's rate limit is then doing its job and the targets stay safe. */
+#define RUN_FAILS (HEXOCP_STATUS_ERRORS & ~HEXOCP_STATUS_RATE_LIMITED)
+
+/* runs `ticks` ticks of `scheme` in the world; 0 if no status has a RUN_FAILS bit and every target
+   is finite */
+static int run_scheme(hexocp_controller_t *ctl, hexocp_scheme_t scheme, const char *name, int ticks, int quiet) {
+  hexocp_parameters_t par;
+  hexocp_sensors_t s;
+  double J[18];
+  char text[HEXOCP_STATUS_STRING_SIZE];
+  int k, i, st, limited = 0;
+  hexocp_parameters_table2(&par);
+  standing(&s);
+  st = hexocp_controller_init(ctl, scheme, &par, &s);
+  if (st != 0) {
+    fprintf(stderr, "%s: init failed: %s\n", name, hexocp_status_string(st, text));
+    return 1;
+  }
+  for (k = 0; k < ticks; ++k) {
+    st = hexocp_controller_step(ctl, &s, J);
+    for (i = 0; i < 18; ++i) {
+      if (!(J[i] == J[i]) || J[i] > DBL_MAX || J[i] < -DBL_MAX) st |= HEXOCP_STATUS_BAD_CALL;
+    }
+    if (st & RUN_FAILS) {
+      fprintf(stderr, "%s: tick %d: status %d %s\n", name, k, st, hexocp_status_string(st, text));
+      return 1;
+    }
+    limited += (st & HEXOCP_STATUS_RATE_LIMITED) != 0;
+    world(ctl, J, &s);
+  }
+  if (!quiet) {
+    printf("%s: %d ticks, status ok (%d rate limited), J_target[0..2] = %.4f %.4f %.4f\n", name, ticks, limited,
+           J[0], J[1], J[2]);
   }
   return 0;
 }
@@ -352,6 +424,30 @@ static int test_hexocp_ik(void) {
   return fails;
 }
 
+static int test_hexocp_initial_memory(void) {
+  static const casadi_real in0[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.225, 0., 0., 0.225, 0., 0., 0.225, 0., 0., 0.225, 0., 0., 0.225, 0., 0., 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* sensors [SI (see fields)] */
+  static casadi_real out0[258]; /* memory [SI (see fields)] */
+  static casadi_real out1[154]; /* extra [SI (see fields)] */
+  int mem, rc, fails = 0;
+  fails += check_api("hexocp_initial_memory", hexocp_initial_memory_n_in(), hexocp_initial_memory_n_out(), 1, 2, hexocp_initial_memory_work);
+  fails += check_dense("hexocp_initial_memory", "sensors", hexocp_initial_memory_sparsity_in(0), 45, 1);
+  fails += check_dense("hexocp_initial_memory", "memory", hexocp_initial_memory_sparsity_out(0), 258, 1);
+  fails += check_dense("hexocp_initial_memory", "extra", hexocp_initial_memory_sparsity_out(1), 154, 1);
+  if (fails) return fails;
+  arg[0] = in0;
+  res[0] = out0;
+  res[1] = out1;
+  hexocp_initial_memory_incref();
+  mem = hexocp_initial_memory_checkout();
+  rc = hexocp_initial_memory(arg, res, iw, w, mem);
+  hexocp_initial_memory_release(mem);
+  hexocp_initial_memory_decref();
+  if (rc != 0) return fail("hexocp_initial_memory", "returned non-zero");
+  if (!all_finite(out0, 258)) fails += fail("hexocp_initial_memory", "memory is not finite");
+  if (!all_finite(out1, 154)) fails += fail("hexocp_initial_memory", "extra is not finite");
+  return fails;
+}
+
 static int test_hexocp_slope(void) {
   static const casadi_real in0[18] = {1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3}; /* feet_world [m] */
   static const casadi_real in1[6] = {1., 0., 1., 0., 1., 0.}; /* support [-] */
@@ -383,110 +479,165 @@ static int test_hexocp_slope(void) {
   return fails;
 }
 
+static int test_hexocp_wf_step(void) {
+  static hexocp_controller_t ctl;
+  int fails = 0;
+  fails += check_api("hexocp_wf_step", hexocp_wf_step_n_in(), hexocp_wf_step_n_out(), 3, 3, hexocp_wf_step_work);
+  fails += check_dense("hexocp_wf_step", "memory", hexocp_wf_step_sparsity_in(0), 412, 1);
+  fails += check_dense("hexocp_wf_step", "sensors", hexocp_wf_step_sparsity_in(1), 45, 1);
+  fails += check_dense("hexocp_wf_step", "parameters", hexocp_wf_step_sparsity_in(2), 40, 1);
+  fails += check_dense("hexocp_wf_step", "memory_next", hexocp_wf_step_sparsity_out(0), 412, 1);
+  fails += check_dense("hexocp_wf_step", "J_target", hexocp_wf_step_sparsity_out(1), 18, 1);
+  fails += check_dense("hexocp_wf_step", "status", hexocp_wf_step_sparsity_out(2), 1, 1);
+  if (fails) return fails;
+  return run_scheme(&ctl, HEXOCP_SCHEME_WF, "hexocp_wf_step", default_ticks(), 1);
+}
+
+static int test_hexocp_wft_step(void) {
+  static hexocp_controller_t ctl;
+  int fails = 0;
+  fails += check_api("hexocp_wft_step", hexocp_wft_step_n_in(), hexocp_wft_step_n_out(), 3, 3, hexocp_wft_step_work);
+  fails += check_dense("hexocp_wft_step", "memory", hexocp_wft_step_sparsity_in(0), 412, 1);
+  fails += check_dense("hexocp_wft_step", "sensors", hexocp_wft_step_sparsity_in(1), 45, 1);
+  fails += check_dense("hexocp_wft_step", "parameters", hexocp_wft_step_sparsity_in(2), 40, 1);
+  fails += check_dense("hexocp_wft_step", "memory_next", hexocp_wft_step_sparsity_out(0), 412, 1);
+  fails += check_dense("hexocp_wft_step", "J_target", hexocp_wft_step_sparsity_out(1), 18, 1);
+  fails += check_dense("hexocp_wft_step", "status", hexocp_wft_step_sparsity_out(2), 1, 1);
+  if (fails) return fails;
+  return run_scheme(&ctl, HEXOCP_SCHEME_WFT, "hexocp_wft_step", default_ticks(), 1);
+}
+
+static int test_hexocp_wfv_step(void) {
+  static hexocp_controller_t ctl;
+  int fails = 0;
+  fails += check_api("hexocp_wfv_step", hexocp_wfv_step_n_in(), hexocp_wfv_step_n_out(), 3, 3, hexocp_wfv_step_work);
+  fails += check_dense("hexocp_wfv_step", "memory", hexocp_wfv_step_sparsity_in(0), 412, 1);
+  fails += check_dense("hexocp_wfv_step", "sensors", hexocp_wfv_step_sparsity_in(1), 45, 1);
+  fails += check_dense("hexocp_wfv_step", "parameters", hexocp_wfv_step_sparsity_in(2), 40, 1);
+  fails += check_dense("hexocp_wfv_step", "memory_next", hexocp_wfv_step_sparsity_out(0), 412, 1);
+  fails += check_dense("hexocp_wfv_step", "J_target", hexocp_wfv_step_sparsity_out(1), 18, 1);
+  fails += check_dense("hexocp_wfv_step", "status", hexocp_wfv_step_sparsity_out(2), 1, 1);
+  if (fails) return fails;
+  return run_scheme(&ctl, HEXOCP_SCHEME_WFV, "hexocp_wfv_step", default_ticks(), 1);
+}
+
 static int test_hexocp_wo_step(void) {
-  static const casadi_real in0[258] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
-  static const casadi_real in1[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* sensors [SI (see fields)] */
-  static const casadi_real in2[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001}; /* parameters [SI (see fields)] */
-  static casadi_real out0[258]; /* memory_next [SI (see fields)] */
-  static casadi_real out1[18]; /* J_target [m, m, rad] */
-  static casadi_real out2[1]; /* status [-] */
-  int mem, rc, fails = 0;
+  static hexocp_controller_t ctl;
+  int fails = 0;
   fails += check_api("hexocp_wo_step", hexocp_wo_step_n_in(), hexocp_wo_step_n_out(), 3, 3, hexocp_wo_step_work);
   fails += check_dense("hexocp_wo_step", "memory", hexocp_wo_step_sparsity_in(0), 258, 1);
   fails += check_dense("hexocp_wo_step", "sensors", hexocp_wo_step_sparsity_in(1), 45, 1);
-  fails += check_dense("hexocp_wo_step", "parameters", hexocp_wo_step_sparsity_in(2), 12, 1);
+  fails += check_dense("hexocp_wo_step", "parameters", hexocp_wo_step_sparsity_in(2), 40, 1);
   fails += check_dense("hexocp_wo_step", "memory_next", hexocp_wo_step_sparsity_out(0), 258, 1);
   fails += check_dense("hexocp_wo_step", "J_target", hexocp_wo_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wo_step", "status", hexocp_wo_step_sparsity_out(2), 1, 1);
   if (fails) return fails;
-  arg[0] = in0;
-  arg[1] = in1;
-  arg[2] = in2;
-  res[0] = out0;
-  res[1] = out1;
-  res[2] = out2;
-  hexocp_wo_step_incref();
-  mem = hexocp_wo_step_checkout();
-  rc = hexocp_wo_step(arg, res, iw, w, mem);
-  hexocp_wo_step_release(mem);
-  hexocp_wo_step_decref();
-  if (rc != 0) return fail("hexocp_wo_step", "returned non-zero");
-  if (!all_finite(out0, 258)) fails += fail("hexocp_wo_step", "memory_next is not finite");
-  if (!all_finite(out1, 18)) fails += fail("hexocp_wo_step", "J_target is not finite");
-  if (!all_finite(out2, 1)) fails += fail("hexocp_wo_step", "status is not finite");
-  if (!status_ok(out2, 1, 8447L)) fails += fail("hexocp_wo_step", "status is not 0 on the nominal input");
-  return fails;
+  return run_scheme(&ctl, HEXOCP_SCHEME_WO, "hexocp_wo_step", default_ticks(), 1);
 }
 
 static int test_hexocp_wt_ocp_step(void) {
-  static const casadi_real in0[258] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., -0.3700302545, -0.233250300913, -0.386733600857, 0.31923844619, 0.303813417156, 0.393636514402, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
-  static const casadi_real in1[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* sensors [SI (see fields)] */
-  static const casadi_real in2[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001}; /* parameters [SI (see fields)] */
-  static casadi_real out0[258]; /* memory_next [SI (see fields)] */
-  static casadi_real out1[18]; /* J_target [m, m, rad] */
-  static casadi_real out2[1]; /* status [-] */
-  int mem, rc, fails = 0;
+  static hexocp_controller_t ctl;
+  int fails = 0;
   fails += check_api("hexocp_wt_ocp_step", hexocp_wt_ocp_step_n_in(), hexocp_wt_ocp_step_n_out(), 3, 3, hexocp_wt_ocp_step_work);
   fails += check_dense("hexocp_wt_ocp_step", "memory", hexocp_wt_ocp_step_sparsity_in(0), 258, 1);
   fails += check_dense("hexocp_wt_ocp_step", "sensors", hexocp_wt_ocp_step_sparsity_in(1), 45, 1);
-  fails += check_dense("hexocp_wt_ocp_step", "parameters", hexocp_wt_ocp_step_sparsity_in(2), 12, 1);
+  fails += check_dense("hexocp_wt_ocp_step", "parameters", hexocp_wt_ocp_step_sparsity_in(2), 40, 1);
   fails += check_dense("hexocp_wt_ocp_step", "memory_next", hexocp_wt_ocp_step_sparsity_out(0), 258, 1);
   fails += check_dense("hexocp_wt_ocp_step", "J_target", hexocp_wt_ocp_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wt_ocp_step", "status", hexocp_wt_ocp_step_sparsity_out(2), 1, 1);
   if (fails) return fails;
-  arg[0] = in0;
-  arg[1] = in1;
-  arg[2] = in2;
-  res[0] = out0;
-  res[1] = out1;
-  res[2] = out2;
-  hexocp_wt_ocp_step_incref();
-  mem = hexocp_wt_ocp_step_checkout();
-  rc = hexocp_wt_ocp_step(arg, res, iw, w, mem);
-  hexocp_wt_ocp_step_release(mem);
-  hexocp_wt_ocp_step_decref();
-  if (rc != 0) return fail("hexocp_wt_ocp_step", "returned non-zero");
-  if (!all_finite(out0, 258)) fails += fail("hexocp_wt_ocp_step", "memory_next is not finite");
-  if (!all_finite(out1, 18)) fails += fail("hexocp_wt_ocp_step", "J_target is not finite");
-  if (!all_finite(out2, 1)) fails += fail("hexocp_wt_ocp_step", "status is not finite");
-  if (!status_ok(out2, 1, 8447L)) fails += fail("hexocp_wt_ocp_step", "status is not 0 on the nominal input");
-  return fails;
+  return run_scheme(&ctl, HEXOCP_SCHEME_WT_OCP, "hexocp_wt_ocp_step", default_ticks(), 1);
 }
 
 static int test_hexocp_wt_step(void) {
-  static const casadi_real in0[258] = {0.5, 1., 0.499, 1.1, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.5, 0.85, -1.3, 0., 0.95, -1.3, -1.5, 0.85, -1.3, 1.5, -0.85, -1.3, 0., -0.95, -1.3, -1.5, -0.85, -1.3, 0., 1., 0., 1., 0., 1., 0., 0., 0., 1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -1.5, -0.55, 0., 8.25, -12.375, 4.95, 0., 0.85, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -0.55, 0., 8.25, -12.375, 4.95, 0., -0.95, 0., 0., 0., 0., 0., 0., -1.3, 0., 0., 12.8, -38.4, 38.4, -12.8, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 5., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., -0.3700302545, -0.233250300913, -0.386733600857, 0.31923844619, 0.303813417156, 0.393636514402, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* memory [SI (see fields)] */
-  static const casadi_real in1[45] = {0., 0., 0., 0., 0., 0., 0., 0., 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., -0.0119845, 0.2226672, 0., -0.00686125, 0.225, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.}; /* sensors [SI (see fields)] */
-  static const casadi_real in2[12] = {0.55, 0., 0., 10., 0.5, 0.2, 1.3, 0., 0., 0., 1.1, 0.001}; /* parameters [SI (see fields)] */
-  static casadi_real out0[258]; /* memory_next [SI (see fields)] */
-  static casadi_real out1[18]; /* J_target [m, m, rad] */
-  static casadi_real out2[1]; /* status [-] */
-  int mem, rc, fails = 0;
+  static hexocp_controller_t ctl;
+  int fails = 0;
   fails += check_api("hexocp_wt_step", hexocp_wt_step_n_in(), hexocp_wt_step_n_out(), 3, 3, hexocp_wt_step_work);
   fails += check_dense("hexocp_wt_step", "memory", hexocp_wt_step_sparsity_in(0), 258, 1);
   fails += check_dense("hexocp_wt_step", "sensors", hexocp_wt_step_sparsity_in(1), 45, 1);
-  fails += check_dense("hexocp_wt_step", "parameters", hexocp_wt_step_sparsity_in(2), 12, 1);
+  fails += check_dense("hexocp_wt_step", "parameters", hexocp_wt_step_sparsity_in(2), 40, 1);
   fails += check_dense("hexocp_wt_step", "memory_next", hexocp_wt_step_sparsity_out(0), 258, 1);
   fails += check_dense("hexocp_wt_step", "J_target", hexocp_wt_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wt_step", "status", hexocp_wt_step_sparsity_out(2), 1, 1);
   if (fails) return fails;
-  arg[0] = in0;
-  arg[1] = in1;
-  arg[2] = in2;
-  res[0] = out0;
-  res[1] = out1;
-  res[2] = out2;
-  hexocp_wt_step_incref();
-  mem = hexocp_wt_step_checkout();
-  rc = hexocp_wt_step(arg, res, iw, w, mem);
-  hexocp_wt_step_release(mem);
-  hexocp_wt_step_decref();
-  if (rc != 0) return fail("hexocp_wt_step", "returned non-zero");
-  if (!all_finite(out0, 258)) fails += fail("hexocp_wt_step", "memory_next is not finite");
-  if (!all_finite(out1, 18)) fails += fail("hexocp_wt_step", "J_target is not finite");
-  if (!all_finite(out2, 1)) fails += fail("hexocp_wt_step", "status is not finite");
-  if (!status_ok(out2, 1, 8447L)) fails += fail("hexocp_wt_step", "status is not 0 on the nominal input");
+  return run_scheme(&ctl, HEXOCP_SCHEME_WT, "hexocp_wt_step", default_ticks(), 1);
+}
+
+static int test_hexocp_wv_step(void) {
+  static hexocp_controller_t ctl;
+  int fails = 0;
+  fails += check_api("hexocp_wv_step", hexocp_wv_step_n_in(), hexocp_wv_step_n_out(), 3, 3, hexocp_wv_step_work);
+  fails += check_dense("hexocp_wv_step", "memory", hexocp_wv_step_sparsity_in(0), 412, 1);
+  fails += check_dense("hexocp_wv_step", "sensors", hexocp_wv_step_sparsity_in(1), 45, 1);
+  fails += check_dense("hexocp_wv_step", "parameters", hexocp_wv_step_sparsity_in(2), 40, 1);
+  fails += check_dense("hexocp_wv_step", "memory_next", hexocp_wv_step_sparsity_out(0), 412, 1);
+  fails += check_dense("hexocp_wv_step", "J_target", hexocp_wv_step_sparsity_out(1), 18, 1);
+  fails += check_dense("hexocp_wv_step", "status", hexocp_wv_step_sparsity_out(2), 1, 1);
+  if (fails) return fails;
+  return run_scheme(&ctl, HEXOCP_SCHEME_WV, "hexocp_wv_step", default_ticks(), 1);
+}
+
+static int test_hexocp_controller(void) {
+  static hexocp_controller_t a, b, a2, b2;
+  static double Ja[400][18], Jb[400][18];
+  hexocp_parameters_t par;
+  hexocp_sensors_t sa, sb, sa2, sb2;
+  double J[18];
+  char text[HEXOCP_STATUS_STRING_SIZE];
+  int k, fails = 0;
+  hexocp_parameters_table2(&par);
+  standing(&sa);
+  standing(&sb);
+  sb.tau[1] = 0.01; /* b is tilted: a different command */
+  /* alone: a, then b (two WF controllers: each with its own OSQP workspace) */
+  if (hexocp_controller_init(&a, HEXOCP_SCHEME_WF, &par, &sa) ||
+      hexocp_controller_init(&b, HEXOCP_SCHEME_WF, &par, &sb))
+    return fail("hexocp_controller", "init failed");
+  for (k = 0; k < 400; ++k) {
+    hexocp_controller_step(&a, &sa, Ja[k]);
+    world(&a, Ja[k], &sa);
+  }
+  for (k = 0; k < 400; ++k) {
+    hexocp_controller_step(&b, &sb, Jb[k]);
+    world(&b, Jb[k], &sb);
+  }
+  /* side by side, tick for tick */
+  standing(&sa2);
+  standing(&sb2);
+  sb2.tau[1] = 0.01;
+  hexocp_controller_init(&a2, HEXOCP_SCHEME_WF, &par, &sa2);
+  hexocp_controller_init(&b2, HEXOCP_SCHEME_WF, &par, &sb2);
+  for (k = 0; k < 400; ++k) {
+    double J1[18], J2[18];
+    hexocp_controller_step(&a2, &sa2, J1);
+    hexocp_controller_step(&b2, &sb2, J2);
+    if (memcmp(J1, Ja[k], sizeof J1) != 0 || memcmp(J2, Jb[k], sizeof J2) != 0) {
+      fails += fail("hexocp_controller", "two controllers side by side differ from each alone");
+      break;
+    }
+    world(&a2, J1, &sa2);
+    world(&b2, J2, &sb2);
+  }
+  if (memcmp(Ja[399], Jb[399], sizeof J) == 0) fails += fail("hexocp_controller", "a and b should differ");
+  /* bad calls */
+  if (hexocp_controller_init(0, HEXOCP_SCHEME_WT, &par, &sa) != HEXOCP_STATUS_BAD_CALL ||
+      hexocp_controller_init(&a, HEXOCP_N_SCHEMES, &par, &sa) != HEXOCP_STATUS_BAD_CALL ||
+      hexocp_controller_step(&a, &sa, J) != HEXOCP_STATUS_BAD_CALL || /* a is not initialised now */
+      hexocp_controller_step(0, &sa, J) != HEXOCP_STATUS_BAD_CALL)
+    fails += fail("hexocp_controller", "a bad call is not flagged");
+  /* a non-finite sensor: flagged, finite targets */
+  hexocp_controller_init(&a, HEXOCP_SCHEME_WT, &par, &sa);
+  sa.J[4] = 1e300;
+  sa.tau[2] = HUGE_VAL;
+  if (!(hexocp_controller_step(&a, &sa, J) & HEXOCP_STATUS_SENSOR_NONFINITE) || !all_finite(J, 18))
+    fails += fail("hexocp_controller", "a non-finite sensor is not flagged");
+  if (strcmp(hexocp_status_string(0, text), "OK") != 0 ||
+      strcmp(hexocp_status_string(HEXOCP_STATUS_RATE_LIMITED | HEXOCP_STATUS_IK_FAILED, text),
+             "IK_FAILED|RATE_LIMITED") != 0)
+    fails += fail("hexocp_controller", "hexocp_status_string");
   return fails;
 }
+
 
 static const struct {
   const char *name;
@@ -498,10 +649,16 @@ static const struct {
   {"hexocp_domain", test_hexocp_domain},
   {"hexocp_fk", test_hexocp_fk},
   {"hexocp_ik", test_hexocp_ik},
+  {"hexocp_initial_memory", test_hexocp_initial_memory},
   {"hexocp_slope", test_hexocp_slope},
+  {"hexocp_wf_step", test_hexocp_wf_step},
+  {"hexocp_wft_step", test_hexocp_wft_step},
+  {"hexocp_wfv_step", test_hexocp_wfv_step},
   {"hexocp_wo_step", test_hexocp_wo_step},
   {"hexocp_wt_ocp_step", test_hexocp_wt_ocp_step},
   {"hexocp_wt_step", test_hexocp_wt_step},
+  {"hexocp_wv_step", test_hexocp_wv_step},
+  {"hexocp_controller", test_hexocp_controller},
 };
 
 int main(int argc, char **argv) {
