@@ -1,0 +1,111 @@
+"""The generated C on other targets and under the sanitizers (hexocp/embedded/targets.py).
+
+* aarch64 Linux: the library, the example and the C tests cross-compiled with aarch64-linux-gnu-gcc
+  (strict flags) and run under qemu-aarch64;
+* Cortex-M7: every tick linked alone into a bare-metal program; ``solvers/sizes.json`` is what this
+  toolchain gives for the committed sources;
+* clang with -fsanitize=address,undefined: the C tests and the example run clean;
+* libFuzzer: ``tests/fuzz_controller.c`` drives ``hexocp_controller_step`` of every scheme for
+  ``$HEXOCP_FUZZ_SECONDS`` (default 60 s) without a crash, a sanitizer report or a non-finite target.
+
+All slow; a missing tool skips locally and fails in CI (``$CI`` set).
+"""
+
+import json
+import os
+import re
+import shutil
+import subprocess
+
+import pytest
+from generated_c import need_tool
+
+from hexocp.embedded import build, targets
+from hexocp.embedded.build import default_dir
+
+#: Seconds of fuzzing.
+FUZZ_SECONDS = int(os.environ.get("HEXOCP_FUZZ_SECONDS", "60"))
+SANITIZE = ("-fsanitize=address,undefined", "-fno-sanitize-recover=undefined", "-fno-omit-frame-pointer", "-g")
+
+
+def _tool(name):
+    path = shutil.which(name)
+    need_tool(name, path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def solvers():
+    return default_dir()
+
+
+@pytest.fixture(scope="module")
+def cache(solvers):
+    return build.build_dir(solvers)
+
+
+@pytest.mark.slow
+def test_aarch64_example_and_c_tests_run_under_qemu(solvers, cache):
+    cc = _tool(targets.AARCH64_CC)
+    _tool(targets.AARCH64_QEMU[0])
+    exes = targets.build_programs(solvers, cache / "aarch64", [cc], link=("-static",))
+    arch = subprocess.run(["file", str(exes["example/main.c"])], capture_output=True, text=True).stdout
+    assert "aarch64" in arch or "ARM aarch64" in arch, arch
+    expect = {"example/main.c": "example: ok", "tests/test_hexocp.c": "ok   hexocp_controller"}
+    for prog, exe in exes.items():
+        proc = subprocess.run([*targets.AARCH64_QEMU, str(exe)], capture_output=True, text=True, timeout=1200)
+        assert proc.returncode == 0, f"{prog}: {proc.stdout[-2000:]}{proc.stderr[-2000:]}"
+        assert expect[prog] in proc.stdout, proc.stdout[-2000:]
+
+
+@pytest.mark.slow
+def test_cortex_m7_sizes_are_the_committed_ones(solvers, cache):
+    _tool(targets.ARM_CC)
+    _tool(targets.ARM_SIZE)
+    text = targets.render_sizes(solvers, cache / "cortex-m7")
+    report = json.loads(text)
+    assert set(report["ticks"]) >= {"hexocp_wt_step", "hexocp_wf_step", "hexocp_wt_ocp_step"}
+    for name, size in report["ticks"].items():
+        assert size["text"] > report["empty_program"]["text"] and size["ram"] >= size["work_bytes"], name
+    committed = (solvers / targets.SIZES_FILE).read_text()
+    assert committed == text, "solvers/sizes.json is stale: run `hexocp codegen --sizes`"
+
+
+def _sanitized(solvers, cache, programs, flags, link=()):
+    clang = _tool("clang")
+    return targets.build_programs(
+        solvers, cache / "clang-sanitize", [clang], opt="-O1", flags=flags, link=link, programs=programs
+    )
+
+
+@pytest.mark.slow
+def test_c_tests_and_example_run_clean_under_asan_and_ubsan(solvers, cache):
+    exes = _sanitized(solvers, cache, ("example/main.c", "tests/test_hexocp.c"), SANITIZE)
+    env = {**os.environ, "ASAN_OPTIONS": "detect_leaks=1:abort_on_error=1", "UBSAN_OPTIONS": "print_stacktrace=1"}
+    for prog, exe in exes.items():
+        args = ["2000"] if prog == "example/main.c" else []  # 2000 ticks of each scheme; all the C tests
+        proc = subprocess.run([str(exe), *args], capture_output=True, text=True, env=env, timeout=1200)
+        assert proc.returncode == 0, f"{prog}: {proc.stdout[-2000:]}{proc.stderr[-4000:]}"
+        assert "runtime error" not in proc.stderr and "AddressSanitizer" not in proc.stderr, proc.stderr[-4000:]
+
+
+@pytest.mark.slow
+def test_libfuzzer_drives_every_scheme_without_a_finding(solvers, cache, tmp_path):
+    flags = (*SANITIZE, "-fsanitize=fuzzer-no-link")
+    exes = _sanitized(solvers, cache, ("tests/fuzz_controller.c",), flags, link=("-fsanitize=fuzzer",))
+    exe = exes["tests/fuzz_controller.c"]
+    corpus = tmp_path / "corpus"
+    corpus.mkdir()
+    proc = subprocess.run(
+        [str(exe), f"-max_total_time={FUZZ_SECONDS}", "-print_final_stats=1", "-max_len=4096", str(corpus)],
+        capture_output=True,
+        text=True,
+        timeout=FUZZ_SECONDS + 600,
+        cwd=tmp_path,
+    )
+    log = proc.stdout + proc.stderr
+    assert proc.returncode == 0, log[-4000:]
+    runs = int(re.search(r"stat::number_of_executed_units:\s+(\d+)", log).group(1))
+    rate = int(re.search(r"stat::average_exec_per_sec:\s+(\d+)", log).group(1))
+    print(f"\nlibFuzzer: {runs} executions in {FUZZ_SECONDS} s, {rate} per second")
+    assert runs > 10 * FUZZ_SECONDS  # it ran (the OCP scheme's cycle starts are the slowest inputs)
