@@ -24,7 +24,9 @@ import time
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-from ..embedded.build import build_object, default_dir, require_compiler, run_compiler
+import casadi as ca
+
+from ..embedded.build import build_static, default_dir, include_dirs, require_compiler, run_compiler
 from ..embedded.codegen import build_all, generate
 from ..embedded.loader import load
 from ..embedded.options import STRICT_FLAGS
@@ -83,17 +85,32 @@ def time_python(fn: Callable[[], object], repeat: int, batch_ns: float = BATCH_N
     return statistics.median(per_call), n
 
 
-def _time_c(
-    directory: Path, cache: Path | None, gens, cases, repeat: int, batch_ns: float
-) -> dict[str, tuple[float, int]]:
+def _harness(directory: Path, cache: Path | None, gens, cases, *, callgrind: bool = False) -> Path:
+    """Compile the benchmark harness against the library archive (with callgrind's client requests)."""
+    import shutil
+
     from ..embedded.templates import bench_harness
 
     cc = require_compiler()
     build = directory / "build"
     build.mkdir(exist_ok=True)
-    (build / "bench.c").write_text(bench_harness(gens, cases))
-    obj, exe = build_object(directory, "-O2", cache), build / "bench"
-    run_compiler([*cc, *STRICT_FLAGS, "-O2", f"-I{directory}", str(build / "bench.c"), str(obj), "-o", str(exe), "-lm"])
+    src = build / "bench.c"
+    src.write_text(bench_harness(gens, cases))
+    lib, exe = build_static(directory, "-O2", cache), build / ("bench-callgrind" if callgrind else "bench")
+    extra = []
+    if callgrind:
+        if shutil.which("valgrind") is None:
+            raise CodegenError("valgrind not found: apt-get install valgrind (for the instruction counts)")
+        extra = ["-DHEXOCP_CALLGRIND", "-g"]
+    incs = [f"-I{d}" for d in include_dirs(directory)]
+    run_compiler([*cc, *STRICT_FLAGS, "-O2", *extra, *incs, str(src), str(lib), "-o", str(exe), "-lm"])
+    return exe
+
+
+def _time_c(
+    directory: Path, cache: Path | None, gens, cases, repeat: int, batch_ns: float
+) -> dict[str, tuple[float, int]]:
+    exe = _harness(directory, cache, gens, cases)
     proc = subprocess.run([str(exe), str(repeat), repr(float(batch_ns))], capture_output=True, text=True)
     if proc.returncode != 0:
         raise CodegenError(f"bench harness failed ({proc.returncode}): {proc.stderr}")
@@ -107,12 +124,42 @@ def _time_c(
     return {case: (statistics.median(v), calls[case]) for case, v in batches.items()}
 
 
+#: Calls of each case counted by callgrind.
+COUNT_CALLS = 10
+
+
+def count_instructions(directory: Path, cache: Path | None, gens, cases, calls: int = COUNT_CALLS) -> dict[str, float]:
+    """Instructions retired per call of each case (valgrind's callgrind, ``Ir``): deterministic,
+    unlike the times on a shared machine. ``{case: instructions per call}``."""
+    import re
+
+    exe = _harness(directory, cache, gens, cases, callgrind=True)
+    with tempfile.TemporaryDirectory(prefix="hexocp-callgrind-") as tmp:
+        out = Path(tmp) / "callgrind.out"
+        cmd = ["valgrind", "--tool=callgrind", "--collect-atstart=no", f"--callgrind-out-file={out}"]
+        proc = subprocess.run([*cmd, str(exe), "callgrind", str(calls)], capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise CodegenError(f"callgrind failed ({proc.returncode}): {proc.stderr[-2000:]}")
+        counts = {}
+        for dump in sorted(Path(tmp).glob("callgrind.out*")):
+            text = dump.read_text(errors="replace")
+            trigger = re.search(r"^desc: Trigger: Client Request: (\S+)", text, flags=re.M)
+            total = re.search(r"^(?:summary|totals): (\d+)", text, flags=re.M)
+            if trigger and total:
+                counts[trigger.group(1)] = int(total.group(1)) / calls
+    missing = sorted({c for c, _, _ in cases} - set(counts))
+    if missing:
+        raise CodegenError(f"callgrind reported no count for {missing}")
+    return counts
+
+
 def run(
     repeat: int = 20,
     robot=None,
     registry: Iterable[FunctionSpec] | None = None,
     batch_ns: float = BATCH_NS,
     work_dir=None,
+    instructions: bool = True,
 ) -> dict[str, dict]:
     """Benchmark every available function; ``{"<case>.<impl>": {"median_ns": ..., ...}}``.
 
@@ -142,15 +189,17 @@ def run(
         # the compiled library is cached by source hash, shared with hexocp.embedded.load()
         cache = None if work_dir is not None else _shared_cache()
         c_times = _time_c(directory, cache, gens, cases, repeat, batch_ns)
+        c_counts = count_instructions(directory, cache, gens, cases) if instructions else {}
         lib = load(directory, cache_dir=cache)
         info = machine()
         results: dict[str, dict] = {}
         for case, g, inputs in cases:
             numpy_inputs = [_as_numpy(x) for x in inputs]
-            n_total = total_instructions(g.function)
+            casadi_fn = isinstance(g.function, ca.Function)  # else a tick composed in C: its Python reference
+            n_total = total_instructions(g.function) if casadi_fn else None
             callables = {
                 "ctypes": lib.functions[g.spec.name],
-                "casadi": g.function,
+                "casadi": g.function if casadi_fn else _listed(g.function),
                 "python": g.spec.python(robot) if g.spec.python is not None else None,
             }
             for impl in IMPLEMENTATIONS:
@@ -162,10 +211,11 @@ def run(
                     median_ns, calls = time_python(_bind(callables[impl], numpy_inputs), repeat, batch_ns)
                 results[f"{case}.{impl}"] = {
                     "median_ns": float(median_ns),
+                    "instructions_per_call": c_counts.get(case) if impl == "c" else None,
                     "function": g.spec.name,
                     "input_set": case[len(g.spec.name) + 1 :] or DEFAULT_SET,
                     "implementation": impl,
-                    "n_instructions": int(g.function.n_instructions()),
+                    "n_instructions": int(g.function.n_instructions()) if casadi_fn else None,
                     "n_instructions_total": n_total,
                     "batches": repeat,
                     "calls_per_batch": calls,
@@ -176,6 +226,11 @@ def run(
 
 def _bind(fn, inputs):
     return lambda: fn(*inputs)
+
+
+def _listed(reference):
+    """A composed tick's Python reference (which takes one list) called with the inputs one by one."""
+    return lambda *inputs: reference(list(inputs))
 
 
 def _shared_cache() -> Path | None:
@@ -207,18 +262,23 @@ def _as_numpy(x):
 
 
 def format_table(results: dict[str, dict]) -> str:
-    """Plain-text table: one row per case, medians [ns] side by side, and casadi/c."""
+    """Plain-text table: one row per case, medians [ns] side by side, casadi/c, and the instructions
+    retired per call of the C (callgrind)."""
     rows: dict[str, dict] = {}
     for key, r in results.items():
         case, impl = key.rsplit(".", 1)
-        rows.setdefault(case, {"n_instructions": r["n_instructions_total"]})[impl] = r["median_ns"]
+        row = rows.setdefault(case, {"n_instructions": r["n_instructions_total"], "ir": None})
+        row[impl] = r["median_ns"]
+        if impl == "c":
+            row["ir"] = r.get("instructions_per_call")
     info = machine()
     head = f"{'case':<34} {'n_instr':>8} " + " ".join(f"{i + ' [ns]':>12}" for i in IMPLEMENTATIONS)
-    head += f" {'casadi/c':>9} {'ctypes/c':>9}"
+    head += f" {'casadi/c':>9} {'ctypes/c':>9} {'c [Ir/call]':>12}"
     lines = [
         f"machine: {info['cpu']} ({info['cores']} cores), Python {info['python']}",
-        "median time per call over batches; c: C loop (-O2), ctypes: C from Python, casadi: CasADi Function, "
-        "python: numeric API; n_instr: instructions including called Functions",
+        "median time per call over batches; c: C loop (-O2), ctypes: C from Python, casadi: CasADi Function "
+        "(for WF, WFV, WFT: its halves around Python OSQP), python: numeric API; n_instr: CasADi instructions "
+        f"including called Functions; Ir/call: instructions retired per call of the C (callgrind, {COUNT_CALLS} calls)",
         head,
         "-" * len(head),
     ]
@@ -231,12 +291,23 @@ def format_table(results: dict[str, dict]) -> str:
         return f"{r[k] / c:9.1f}" if c and r.get(k) else f"{'-':>9}"
 
     for case, r in rows.items():
+        n = r["n_instructions"] if r["n_instructions"] is not None else "-"
         lines.append(
-            f"{case:<34} {r['n_instructions']:>8} "
+            f"{case:<34} {n:>8} "
             + " ".join(fmt(r.get(i)) for i in IMPLEMENTATIONS)
-            + f" {ratio(r, 'casadi')} {ratio(r, 'ctypes')}"
+            + f" {ratio(r, 'casadi')} {ratio(r, 'ctypes')} {fmt(r.get('ir'))}"
         )
     return "\n".join(lines)
 
 
-__all__ = ["IMPLEMENTATIONS", "case_name", "cpu_model", "format_table", "machine", "run", "time_python"]
+__all__ = [
+    "COUNT_CALLS",
+    "IMPLEMENTATIONS",
+    "case_name",
+    "count_instructions",
+    "cpu_model",
+    "format_table",
+    "machine",
+    "run",
+    "time_python",
+]

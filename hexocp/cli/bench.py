@@ -1,4 +1,5 @@
-"""``hexocp bench [--json] [--repeat N] [--only NAME ...]``: median ns per call, side by side."""
+"""``hexocp bench [--json] [--repeat N] [--only NAME ...]``: median ns per call, side by side, and the
+instructions retired per call of the C (valgrind's callgrind: deterministic on a shared machine)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,11 @@ def add_arguments(parser) -> None:
     parser.add_argument("--only", nargs="+", default=None, metavar="NAME", help="only these registered functions")
     parser.add_argument("--no-force", action="store_true", help="leave out the force QP cases (force_qp.*)")
     parser.add_argument("--no-ocp", action="store_true", help="leave out the attitude OCP per-solve cases")
+    parser.add_argument(
+        "--no-instructions",
+        action="store_true",
+        help="leave out the instructions retired per call (valgrind's callgrind)",
+    )
 
 
 def run(args) -> int:
@@ -25,7 +31,7 @@ def run(args) -> int:
         if unknown:
             raise CodegenError(f"unknown functions {unknown}; registered: {[s.name for s in REGISTRY]}")
         registry = [s for s in REGISTRY if s.name in args.only]
-    results = run_bench(repeat=args.repeat, registry=registry)
+    results = run_bench(repeat=args.repeat, registry=registry, instructions=not args.no_instructions)
     force, ocp = {}, {}
     if not args.no_force and not args.only:
         from ..bench.force_qp import run as run_force

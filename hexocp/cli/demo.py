@@ -38,7 +38,7 @@ def _kinematics(robot) -> None:
 
 
 def _embedded() -> None:
-    from ..embedded import build, codegen, loader, options
+    from ..embedded import build, codegen, loader, targets
 
     print("\n== 2. the embedded C (solvers/) ==")
     stale = codegen.check()
@@ -48,27 +48,14 @@ def _embedded() -> None:
     else:
         print("  solvers/ is exactly what `hexocp codegen` generates from the URDF")
     directory = build.default_dir()
-    print("  compiling hexocp.c (cached in solvers/build/; the first build takes a few minutes) ...")
-    obj = build.build_object(directory)
-    lib = loader.load(directory)
-    example = obj.with_name("hexocp_example")
-    cc = build.require_compiler()
-    subprocess.run(
-        [
-            *cc,
-            *options.STRICT_FLAGS,
-            "-O2",
-            f"-I{directory}",
-            str(directory / "example" / "main.c"),
-            str(obj),
-            "-lm",
-            "-o",
-            str(example),
-        ],
-        check=True,
+    print("  compiling solvers/ (one object per source, cached in solvers/build/) ...")
+    exes = targets.build_programs(
+        directory, build.build_dir(directory), build.require_compiler(), programs=("example/main.c",)
     )
+    lib = loader.load(directory)
+    example = exes["example/main.c"]
     out = subprocess.run([str(example)], capture_output=True, text=True)
-    print("  " + "\n  ".join(out.stdout.strip().splitlines()[-6:]))
+    print("  " + "\n  ".join(out.stdout.strip().splitlines()[-12:]))
     print(f"  example exit code {out.returncode} ({'ok' if out.returncode == 0 else 'bad status'})")
     print(f"  {lib!r}")
     if out.returncode != 0:

@@ -26,7 +26,7 @@ def add_arguments(parser) -> None:
         "--implementation",
         choices=("auto", "c", "casadi"),
         default="auto",
-        help="WO/WT tick: generated C, CasADi, or C when it builds (default auto)",
+        help="the tick: generated C, CasADi (with Python OSQP for WF, WFV, WFT), or C when it builds (default auto)",
     )
     parser.add_argument("--no-noise", action="store_true", help="noise-free sensors")
     parser.add_argument("--stand", action="store_true", help="stand still (step lengths zero)")

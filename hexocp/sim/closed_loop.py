@@ -2,9 +2,10 @@
 
 :func:`run` builds the simulation (``hexocp.sim.Simulation``) and the controller, then each tick
 feeds the simulated sensors (``hexocp.model.layout.SENSORS``) to the controller and its joint targets to
-the actuators. WO and WT run through the generated C (``hexocp.embedded.load``, the same code as on
-the robot) when a C compiler is present, and through the CasADi Function otherwise; the WF / WV
-schemes run the CasADi tick halves around OSQP (``hexocp.control.schemes``).
+the actuators. Every scheme runs through the generated C (``hexocp.embedded.load``, the same code as
+on the robot) when a C compiler is present: WO and WT as one CasADi-generated tick, WF, WV, WFV and
+WFT as their generated halves around the embedded OSQP force QP. Otherwise WO and WT run the CasADi
+Function, and the others the CasADi tick halves around Python OSQP (``hexocp.control.schemes``).
 
 Metrics are the paper's (Tables 3, 4, 6): the maximum absolute tracking error and the standard
 deviation of pitch and roll [deg], after :data:`SETTLE_TIME`, from the true (noise-free) attitude,
@@ -27,7 +28,7 @@ SCHEMES = ("WO", "WF", "WV", "WT", "WFV", "WFT")
 #: Samples before this time are left out of the metrics [s]: the first second of standing
 #: settles the contacts, and the first T_r (1.1 s) levels the body.
 SETTLE_TIME = 2.0
-#: Implementations of the WO / WT tick.
+#: Implementations of the tick.
 IMPLEMENTATIONS = ("auto", "c", "casadi")
 
 
@@ -45,7 +46,8 @@ class RunSpec:
         T_r: adjustment time [s] overriding the preset's (Table 3), or None.
         attitude: Stage 1 of WT: ``"paper"`` (domain + Eq. 18 clamp) or ``"ocp"`` (the online
             attitude OCP of hexocp.stage1.attitude_ocp at every cycle start, the clamp as its fallback).
-        implementation: WO / WT tick in ``"c"``, ``"casadi"``, or ``"auto"`` (C if it builds).
+        implementation: the tick in ``"c"``, ``"casadi"`` (CasADi, and Python OSQP for the force
+            schemes), or ``"auto"`` (C if it builds).
         walk: False keeps the robot standing (step lengths zero).
         settle_time: metrics start here [s].
         tau_dir_deg: desired attitude [yaw, pitch, roll] [deg] overriding the preset's, or None;
@@ -142,17 +144,20 @@ def make_controller(robot, spec: RunSpec):
     from ..exceptions import CodegenError
 
     params = _parameters(spec)
-    if spec.scheme in ("WO", "WT"):
-        if spec.implementation in ("auto", "c"):
-            try:
-                step = _c_step(spec.scheme, spec.attitude)
-                return Controller(robot, params, spec.scheme, step=step, attitude=spec.attitude), "c"
-            except CodegenError:
-                if spec.implementation == "c":
-                    raise
-        return Controller(robot, params, spec.scheme, attitude=spec.attitude), "casadi"
     from ..control.schemes import make_controller as make_scheme
 
+    base = spec.scheme in ("WO", "WT")
+    if spec.implementation in ("auto", "c"):
+        try:
+            step = _c_step(spec.scheme, spec.attitude)
+            if base:
+                return Controller(robot, params, spec.scheme, step=step, attitude=spec.attitude), "c"
+            return make_scheme(robot, params, spec.scheme, tick=step), "c"
+        except CodegenError:
+            if spec.implementation == "c":
+                raise
+    if base:
+        return Controller(robot, params, spec.scheme, attitude=spec.attitude), "casadi"
     return make_scheme(robot, params, spec.scheme), "casadi"
 
 
