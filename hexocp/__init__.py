@@ -34,6 +34,7 @@ from .exceptions import (
     JointLimitError,
     KinematicsError,
     OptionalDependencyError,
+    RenderingError,
     RobotDescriptionError,
     SupportSetError,
     TimeDomainError,
@@ -43,7 +44,7 @@ from .model.kinematics import IKStatus, fk_function, ik_function
 from .model.layout import PARAMETERS, SENSORS
 from .model.robot import Leg, Robot, default_urdf_path, load_robot
 from .model.rotations import euler_zyx, rotation_matrix
-from .presets import WalkingParameters, load_preset, preset_names
+from .presets import VARIANTS, WalkingParameters, load_preset, load_variant, parameter_vector, preset_names
 from .stage1.attitude import TrStatus, attitude_coeffs, attitude_eval, check_tr, clamp_tau_dir
 from .stage1.attitude_ocp import (
     AttitudeOCPSpec,
@@ -109,10 +110,12 @@ __all__ = [
     "MEMORY",
     "OptionalDependencyError",
     "PARAMETERS",
+    "RenderingError",
     "Robot",
     "RobotDescriptionError",
     "SENSORS",
     "SafeTargetResult",
+    "VARIANTS",
     "SlopeStatus",
     "SupportSetError",
     "SwingPlan",
@@ -140,6 +143,8 @@ __all__ = [
     "ik_function",
     "impedance_step",
     "load_preset",
+    "load_variant",
+    "parameter_vector",
     "load_robot",
     "plan_swing",
     "preset_names",

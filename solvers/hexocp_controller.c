@@ -37,24 +37,38 @@ void hexocp_parameters_pack(const hexocp_parameters_t* p, double out[HEXOCP_N_PA
   for (i = 0; i < 3; ++i) out[7 + i] = p->tau_dir[i];
   out[10] = p->T_r;
   out[11] = p->dt;
-  for (i = 0; i < 3; ++i) out[12 + i] = p->imp_stiffness[i];
-  for (i = 0; i < 3; ++i) out[15 + i] = p->imp_damping[i];
-  for (i = 0; i < 3; ++i) out[18 + i] = p->imp_mass[i];
-  out[21] = p->imp_max_correction;
-  out[22] = p->search_contact_force;
-  out[23] = p->search_speed;
-  out[24] = p->search_max_extension;
-  for (i = 0; i < 3; ++i) out[25 + i] = p->vm_frequency[i];
-  for (i = 0; i < 3; ++i) out[28 + i] = p->vm_damping_ratio[i];
-  out[31] = p->vm_leg_stiffness;
-  out[32] = p->vm_max_correction;
-  out[33] = p->vm_distribution_eps;
-  out[34] = p->qp_mu;
-  out[35] = p->qp_f_min;
-  out[36] = p->qp_f_max;
-  out[37] = p->qp_w_normal;
-  out[38] = p->qp_w_tangential;
-  out[39] = p->qp_regularisation;
+  out[12] = p->touchdown_force;
+  out[13] = p->release_force;
+  out[14] = p->release_speed;
+  out[15] = p->search_depth;
+  out[16] = p->search_fraction;
+  out[17] = p->search_peak_speed;
+  out[18] = p->replan_residual;
+  out[19] = p->replan_min_time;
+  out[20] = p->replan_T_r;
+  out[21] = p->startup_speed;
+  out[22] = p->attitude_filter_time;
+  out[23] = p->rate_filter_time;
+  out[24] = p->contact_force;
+  out[25] = p->contact_search_speed;
+  out[26] = p->contact_search_stroke;
+  out[27] = p->wft_internal_only;
+  out[28] = p->wft_fold;
+  for (i = 0; i < 3; ++i) out[29 + i] = p->imp_stiffness[i];
+  for (i = 0; i < 3; ++i) out[32 + i] = p->imp_damping[i];
+  for (i = 0; i < 3; ++i) out[35 + i] = p->imp_mass[i];
+  out[38] = p->imp_max_correction;
+  for (i = 0; i < 3; ++i) out[39 + i] = p->vm_frequency[i];
+  for (i = 0; i < 3; ++i) out[42 + i] = p->vm_damping_ratio[i];
+  out[45] = p->vm_leg_stiffness;
+  out[46] = p->vm_max_correction;
+  out[47] = p->vm_distribution_eps;
+  out[48] = p->qp_mu;
+  out[49] = p->qp_f_min;
+  out[50] = p->qp_f_max;
+  out[51] = p->qp_w_normal;
+  out[52] = p->qp_w_tangential;
+  out[53] = p->qp_regularisation;
   (void) i;
 }
 
@@ -70,24 +84,38 @@ void hexocp_parameters_unpack(const double v[HEXOCP_N_PARAMETERS], hexocp_parame
   for (i = 0; i < 3; ++i) p->tau_dir[i] = v[7 + i];
   p->T_r = v[10];
   p->dt = v[11];
-  for (i = 0; i < 3; ++i) p->imp_stiffness[i] = v[12 + i];
-  for (i = 0; i < 3; ++i) p->imp_damping[i] = v[15 + i];
-  for (i = 0; i < 3; ++i) p->imp_mass[i] = v[18 + i];
-  p->imp_max_correction = v[21];
-  p->search_contact_force = v[22];
-  p->search_speed = v[23];
-  p->search_max_extension = v[24];
-  for (i = 0; i < 3; ++i) p->vm_frequency[i] = v[25 + i];
-  for (i = 0; i < 3; ++i) p->vm_damping_ratio[i] = v[28 + i];
-  p->vm_leg_stiffness = v[31];
-  p->vm_max_correction = v[32];
-  p->vm_distribution_eps = v[33];
-  p->qp_mu = v[34];
-  p->qp_f_min = v[35];
-  p->qp_f_max = v[36];
-  p->qp_w_normal = v[37];
-  p->qp_w_tangential = v[38];
-  p->qp_regularisation = v[39];
+  p->touchdown_force = v[12];
+  p->release_force = v[13];
+  p->release_speed = v[14];
+  p->search_depth = v[15];
+  p->search_fraction = v[16];
+  p->search_peak_speed = v[17];
+  p->replan_residual = v[18];
+  p->replan_min_time = v[19];
+  p->replan_T_r = v[20];
+  p->startup_speed = v[21];
+  p->attitude_filter_time = v[22];
+  p->rate_filter_time = v[23];
+  p->contact_force = v[24];
+  p->contact_search_speed = v[25];
+  p->contact_search_stroke = v[26];
+  p->wft_internal_only = v[27];
+  p->wft_fold = v[28];
+  for (i = 0; i < 3; ++i) p->imp_stiffness[i] = v[29 + i];
+  for (i = 0; i < 3; ++i) p->imp_damping[i] = v[32 + i];
+  for (i = 0; i < 3; ++i) p->imp_mass[i] = v[35 + i];
+  p->imp_max_correction = v[38];
+  for (i = 0; i < 3; ++i) p->vm_frequency[i] = v[39 + i];
+  for (i = 0; i < 3; ++i) p->vm_damping_ratio[i] = v[42 + i];
+  p->vm_leg_stiffness = v[45];
+  p->vm_max_correction = v[46];
+  p->vm_distribution_eps = v[47];
+  p->qp_mu = v[48];
+  p->qp_f_min = v[49];
+  p->qp_f_max = v[50];
+  p->qp_w_normal = v[51];
+  p->qp_w_tangential = v[52];
+  p->qp_regularisation = v[53];
   (void) i;
 }
 
@@ -103,9 +131,6 @@ void hexocp_parameters_default_gains(hexocp_parameters_t* p) {
   p->imp_mass[1] = 0.;
   p->imp_mass[2] = 0.;
   p->imp_max_correction = 0.050000000000000003;
-  p->search_contact_force = 500.;
-  p->search_speed = 0.10000000000000001;
-  p->search_max_extension = 0.050000000000000003;
   p->vm_frequency[0] = 3.;
   p->vm_frequency[1] = 3.;
   p->vm_frequency[2] = 3.;
@@ -123,8 +148,50 @@ void hexocp_parameters_default_gains(hexocp_parameters_t* p) {
   p->qp_regularisation = 0.001;
 }
 
+void hexocp_parameters_variant_paper(hexocp_parameters_t* p) {
+  if (!p) return;
+  p->touchdown_force = 0.;
+  p->release_force = 0.;
+  p->release_speed = 0.10000000000000001;
+  p->search_depth = 0.;
+  p->search_fraction = 0.25;
+  p->search_peak_speed = 0.10000000000000001;
+  p->replan_residual = 0.;
+  p->replan_min_time = 0.10000000000000001;
+  p->replan_T_r = 0.40000000000000002;
+  p->startup_speed = 0.5;
+  p->attitude_filter_time = 0.050000000000000003;
+  p->rate_filter_time = 0.;
+  p->contact_force = 0.;
+  p->contact_search_speed = 0.10000000000000001;
+  p->contact_search_stroke = 0.050000000000000003;
+  p->wft_internal_only = 0.;
+  p->wft_fold = 0.;
+}
+void hexocp_parameters_variant_hexocp(hexocp_parameters_t* p) {
+  if (!p) return;
+  p->touchdown_force = 4000.;
+  p->release_force = 1000.;
+  p->release_speed = 0.10000000000000001;
+  p->search_depth = 0.059999999999999998;
+  p->search_fraction = 0.25;
+  p->search_peak_speed = 0.10000000000000001;
+  p->replan_residual = 0.0008726646259971648;
+  p->replan_min_time = 0.10000000000000001;
+  p->replan_T_r = 0.40000000000000002;
+  p->startup_speed = 0.5;
+  p->attitude_filter_time = 0.050000000000000003;
+  p->rate_filter_time = 0.10000000000000001;
+  p->contact_force = 500.;
+  p->contact_search_speed = 0.10000000000000001;
+  p->contact_search_stroke = 0.050000000000000003;
+  p->wft_internal_only = 1.;
+  p->wft_fold = 1.;
+}
+
 void hexocp_parameters_table2(hexocp_parameters_t* p) {
   if (!p) return;
+  hexocp_parameters_variant_hexocp(p);
   hexocp_parameters_default_gains(p);
   p->S_x = 0.55000000000000004;
   p->S_y = 0.;
@@ -141,6 +208,7 @@ void hexocp_parameters_table2(hexocp_parameters_t* p) {
 }
 void hexocp_parameters_table5(hexocp_parameters_t* p) {
   if (!p) return;
+  hexocp_parameters_variant_hexocp(p);
   hexocp_parameters_default_gains(p);
   p->S_x = 0.34999999999999998;
   p->S_y = 0.;

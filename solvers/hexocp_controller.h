@@ -23,7 +23,7 @@ extern "C" {
 #endif
 
 #define HEXOCP_N_SENSORS 45
-#define HEXOCP_N_PARAMETERS 40
+#define HEXOCP_N_PARAMETERS 54
 #define HEXOCP_N_MEMORY_BASE 258 /* MEMORY: WO, WT, WT_OCP */
 #define HEXOCP_N_MEMORY_MAX 412 /* MEMORY, SCHEME_MEMORY (154): the others */
 #define HEXOCP_N_JOINTS 18
@@ -113,7 +113,8 @@ typedef struct {
   double foot_force[18];       /* [N] force of the ground on each foot, in the body frame C, leg-major */
 } hexocp_sensors_t;
 
-/* the walking parameters and the gains of the corrected schemes (hexocp.model.layout.PARAMETERS) */
+/* the walking parameters, the rules that the paper does not state (their values per variant:
+   hexocp_parameters_variant_*), and the gains of the corrected schemes (hexocp.model.layout.PARAMETERS) */
 typedef struct {
   double S_x;                  /* [m] step length along x of S */
   double S_y;                  /* [m] step length along y of S */
@@ -125,13 +126,27 @@ typedef struct {
   double tau_dir[3];           /* [rad] desired attitude [yaw, pitch, roll] */
   double T_r;                  /* [s] attitude adjustment time (Eq. 19) */
   double dt;                   /* [s] sample time */
+  double touchdown_force;      /* [N] early-touchdown hold: a swing foot in its descending half whose foot force exceeds this stops descending (holds its height in S, keeps its planned x, y) until its touchdown; 0 = off (the paper) */
+  double release_force;        /* [N] a held swing foot whose foot force falls below this searches down again at release_speed; 0 = off (a held foot stays held) */
+  double release_speed;        /* [m/s] downward speed of a held foot that lost its contact */
+  double search_depth;         /* [m] WT: depth below the planned touchdown point that the swing keeps searching for the ground, over the last search_fraction of the swing (a smoothstep); 0 = off: the swing ends at its planned point (the paper) */
+  double search_fraction;      /* [-] WT: fraction of the swing time over which the search descends */
+  double search_peak_speed;    /* [m/s] WT: peak speed of the search's descent (a shorter swing searches less deep) */
+  double replan_residual;      /* [rad] WT drift restart: a new adjustment cycle starts when the filtered residual IMU - plan of pitch or roll exceeds this; 0 = off: cycles start only at T_r and at support changes (the paper) */
+  double replan_min_time;      /* [s] WT: shortest adjustment cycle that a drift may cut short */
+  double replan_T_r;           /* [s] WT: adjustment time of a cycle that a drift started (T_r if shorter) */
+  double startup_speed;        /* [-] body speed during the first support phase, as a fraction of the walking speed; 1 = off (the paper) */
+  double attitude_filter_time; /* [s] time constant of the low-pass on the residual IMU attitude - plan (the attitude estimate of Eqs. 7, 26, 38, 41); 0 = off: the raw IMU attitude */
+  double rate_filter_time;     /* [s] time constant of the low-pass on the residual IMU rates and accelerations - plan (Eqs. 7-8); 0 = off: the raw IMU rates and accelerations */
+  double contact_force;        /* [N] WFT contact search: a support foot measuring less normal force is lowered along -z of C; 0 = off */
+  double contact_search_speed; /* [m/s] WFT contact search: lowering speed with no force */
+  double contact_search_stroke; /* [m] WFT contact search: largest extension */
+  double wft_internal_only;    /* [-] WFT: 1 = the impedance acts on the internal part of the force error only; 0 = on the whole error (the paper) */
+  double wft_fold;             /* [-] WFT: 1 = the corrections are folded into the WT plan at each cycle start; 0 = off (the paper) */
   double imp_stiffness[3];     /* [N/m] foot impedance (WF, WFV, WFT): stiffness K per axis [x, y, z] of C */
   double imp_damping[3];       /* [N s/m] foot impedance: damping D per axis */
   double imp_mass[3];          /* [kg] foot impedance: virtual mass M per axis (0: first-order model) */
   double imp_max_correction;   /* [m] foot impedance: saturation of each correction component */
-  double search_contact_force; /* [N] contact search (WFT): normal force of a foot on the ground */
-  double search_speed;         /* [m/s] contact search: lowering speed with no force */
-  double search_max_extension; /* [m] contact search: largest extension */
   double vm_frequency[3];      /* [Hz] virtual model (WV, WFV): natural frequency of [pitch, roll, height] */
   double vm_damping_ratio[3];  /* [-] virtual model: damping ratio of [pitch, roll, height] */
   double vm_leg_stiffness;     /* [N/m] virtual model: k_leg, the foot moves by -dF / k_leg */
@@ -175,9 +190,11 @@ void hexocp_sensors_pack(const hexocp_sensors_t* s, double out[HEXOCP_N_SENSORS]
 void hexocp_sensors_unpack(const double v[HEXOCP_N_SENSORS], hexocp_sensors_t* s);
 void hexocp_parameters_pack(const hexocp_parameters_t* p, double out[HEXOCP_N_PARAMETERS]);
 void hexocp_parameters_unpack(const double v[HEXOCP_N_PARAMETERS], hexocp_parameters_t* p);
-void hexocp_parameters_default_gains(hexocp_parameters_t* p);
-void hexocp_parameters_table2(hexocp_parameters_t* p); /* preset table2 of presets.toml, default gains */
-void hexocp_parameters_table5(hexocp_parameters_t* p); /* preset table5 of presets.toml, default gains */
+void hexocp_parameters_default_gains(hexocp_parameters_t* p); /* the gains only: their defaults */
+void hexocp_parameters_variant_paper(hexocp_parameters_t* p); /* the rules of variant paper (variants.toml) */
+void hexocp_parameters_variant_hexocp(hexocp_parameters_t* p); /* the rules of variant hexocp (variants.toml) */
+void hexocp_parameters_table2(hexocp_parameters_t* p); /* preset table2 of presets.toml, variant hexocp, default gains */
+void hexocp_parameters_table5(hexocp_parameters_t* p); /* preset table5 of presets.toml, variant hexocp, default gains */
 
 /* The memory size of a scheme's tick (0 for an unknown scheme). */
 int hexocp_scheme_memory_size(hexocp_scheme_t scheme);

@@ -34,7 +34,7 @@ int hexocp_tick_estimate_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casa
 #define hexocp_tick_estimate_SZ_ARG 9
 #define hexocp_tick_estimate_SZ_RES 3
 #define hexocp_tick_estimate_SZ_IW 0
-#define hexocp_tick_estimate_SZ_W 902
+#define hexocp_tick_estimate_SZ_W 922
 void hexocp_tick_estimate_casadi_version(int* major, int* minor, int* patch);
 int hexocp_tick_estimate_casadi_int_size(void);
 int hexocp_tick_estimate_casadi_real_size(void);

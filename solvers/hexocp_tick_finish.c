@@ -120,12 +120,12 @@ static const casadi_int casadi_s0[3] = {258, 1, 1};
 static const casadi_int casadi_s1[3] = {18, 1, 1};
 static const casadi_int casadi_s2[3] = {1, 1, 1};
 static const casadi_int casadi_s3[3] = {45, 1, 1};
-static const casadi_int casadi_s4[3] = {40, 1, 1};
+static const casadi_int casadi_s4[3] = {54, 1, 1};
 
 static const casadi_real casadi_zeros[258] = 
   {0.};
 
-/* tick_safety:(i0[258],i1[18],i2,i3[258],i4[45],i5[40])->(o0[18],o1,o2) */
+/* tick_safety:(i0[258],i1[18],i2,i3[258],i4[45],i5[54])->(o0[18],o1,o2) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   w[0]=arg[4]? arg[4][0] : 0;
   w[0]=casadi_fabs(w[0]);
@@ -895,6 +895,62 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w[53]=casadi_fabs(w[53]);
   w[53]=(w[53]<w[1]);
   w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][40] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][41] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][42] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][43] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][44] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][45] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][46] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][47] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][48] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][49] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][50] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][51] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][52] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
+  w[53]=arg[5]? arg[5][53] : 0;
+  w[53]=casadi_fabs(w[53]);
+  w[53]=(w[53]<w[1]);
+  w[62]=(w[62]&&w[53]);
   w[54]=(w[30]<w[54]);
   w[53]=(w[30]<w[43]);
   w[43]=(w[43]<w[32]);
@@ -1456,7 +1512,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-/* tick_finish:(memory_planned[258],C_P[18],plan_status,memory[258],sensors[45],parameters[40])->(memory_next[258],J[18],status) */
+/* tick_finish:(memory_planned[258],C_P[18],plan_status,memory[258],sensors[45],parameters[54])->(memory_next[258],J[18],status) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real **res1=res+3, *rr, w02, *w06=w+259, w07, w08, *w09=w+277, *w10=w+535, *w11=w+731;
   const casadi_real **arg1=arg+6, *cs, *wr00, *wr01, *wr03, *wr04, *wr05;
@@ -1517,9 +1573,9 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-/* hexocp_tick_finish:(memory_planned[258],C_P[18],plan_status,memory[258],sensors[45],parameters[40])->(memory_next[258],J[18],status) */
+/* hexocp_tick_finish:(memory_planned[258],C_P[18],plan_status,memory[258],sensors[45],parameters[54])->(memory_next[258],J[18],status) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+3, w2, *w6=w+1395, *w7=w+1653, w8;
+  casadi_real **res1=res+3, w2, *w6=w+1409, *w7=w+1667, w8;
   const casadi_real **arg1=arg+6, *wr0, *wr1, *wr3, *wr4, *wr5;
   /* #0: @0 = input[0][0] */
   wr0 = arg[0] ? arg[0] : casadi_zeros;
@@ -1626,7 +1682,7 @@ CASADI_SYMBOL_EXPORT int hexocp_tick_finish_work(casadi_int *sz_arg, casadi_int*
   if (sz_arg) *sz_arg = 18;
   if (sz_res) *sz_res = 9;
   if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 1671;
+  if (sz_w) *sz_w = 1685;
   return 0;
 }
 
@@ -1634,7 +1690,7 @@ CASADI_SYMBOL_EXPORT int hexocp_tick_finish_work_bytes(casadi_int *sz_arg, casad
   if (sz_arg) *sz_arg = 18*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 9*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 1671*sizeof(casadi_real);
+  if (sz_w) *sz_w = 1685*sizeof(casadi_real);
   return 0;
 }
 

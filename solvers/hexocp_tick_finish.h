@@ -34,7 +34,7 @@ int hexocp_tick_finish_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi
 #define hexocp_tick_finish_SZ_ARG 18
 #define hexocp_tick_finish_SZ_RES 9
 #define hexocp_tick_finish_SZ_IW 0
-#define hexocp_tick_finish_SZ_W 1671
+#define hexocp_tick_finish_SZ_W 1685
 void hexocp_tick_finish_casadi_version(int* major, int* minor, int* patch);
 int hexocp_tick_finish_casadi_int_size(void);
 int hexocp_tick_finish_casadi_real_size(void);

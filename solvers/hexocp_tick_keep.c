@@ -74,12 +74,12 @@ CASADI_SYMBOL_EXPORT int hexocp_tick_keep_casadi_real_size(void) { return (int) 
 
 static const casadi_int casadi_s0[3] = {258, 1, 1};
 static const casadi_int casadi_s1[3] = {45, 1, 1};
-static const casadi_int casadi_s2[3] = {40, 1, 1};
+static const casadi_int casadi_s2[3] = {54, 1, 1};
 
 static const casadi_real casadi_zeros[258] = 
   {0.};
 
-/* tick_keep:(i0[258],i1[45],i2[40])->(o0[258]) */
+/* tick_keep:(i0[258],i1[45],i2[54])->(o0[258]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real *wr0;
   /* #0: @0 = input[0][0] */
@@ -89,7 +89,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-/* hexocp_tick_keep:(i0[258],i1[45],i2[40])->(o0[258]) */
+/* hexocp_tick_keep:(i0[258],i1[45],i2[54])->(o0[258]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real **res1=res+1, *w3=w+258;
   const casadi_real **arg1=arg+3, *wr0, *wr1, *wr2;

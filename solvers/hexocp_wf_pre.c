@@ -104,7 +104,7 @@ CASADI_SYMBOL_EXPORT int hexocp_wf_pre_max_num_threads(void) { return CASADI_MAX
 static const casadi_int casadi_s0[3] = {258, 1, 1};
 static const casadi_int casadi_s1[3] = {154, 1, 1};
 static const casadi_int casadi_s2[3] = {45, 1, 1};
-static const casadi_int casadi_s3[3] = {40, 1, 1};
+static const casadi_int casadi_s3[3] = {54, 1, 1};
 static const casadi_int casadi_s4[3] = {18, 1, 1};
 static const casadi_int casadi_s5[3] = {1, 1, 1};
 static const casadi_int casadi_s6[3] = {43, 1, 1};
@@ -119,7 +119,7 @@ int hexocp_scheme_substitute(const casadi_real** arg, casadi_real** res, casadi_
 int hexocp_wo_plan(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 
 
-/* hexocp_scheme_substitute:(i0[258],i1[154],i2[45],i3[40])->(o0[258]) */
+/* hexocp_scheme_substitute:(i0[258],i1[154],i2[45],i3[54])->(o0[258]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_scheme_substitute(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -138,7 +138,7 @@ void casadi_f2_incref(void) {
 void casadi_f2_decref(void) {
 }
 
-/* hexocp_wo_plan:(memory[258],sensors[45],parameters[40])->(memory_planned[258],C_P[18],status) */
+/* hexocp_wo_plan:(memory[258],sensors[45],parameters[54])->(memory_planned[258],C_P[18],status) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_wo_plan(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -157,7 +157,7 @@ void casadi_f3_incref(void) {
 void casadi_f3_decref(void) {
 }
 
-/* hexocp_scheme_geometry:(i0[258],i1[154],i2[45],i3[40])->(o0[43],o1[32]) */
+/* hexocp_scheme_geometry:(i0[258],i1[154],i2[45],i3[54])->(o0[43],o1[32]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_scheme_geometry(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -176,9 +176,9 @@ void casadi_f4_incref(void) {
 void casadi_f4_decref(void) {
 }
 
-/* wf_pre:(memory[258],extra[154],sensors[45],parameters[40])->(memory_planned[258],C_P[18],status,qp_in[43],geometry[32]) */
+/* wf_pre:(memory[258],extra[154],sensors[45],parameters[54])->(memory_planned[258],C_P[18],status,qp_in[43],geometry[32]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+5, *w0=w+2535, *w4=w+2793, *w5=w+3051, w6, *w7=w+3069, *w8=w+3112;
+  casadi_real **res1=res+5, *w0=w+2563, *w4=w+2821, *w5=w+3079, w6, *w7=w+3097, *w8=w+3140;
   const casadi_real **arg1=arg+4, *wr0, *wr1, *wr2, *wr3;
   int flag, mid;
   /* #0: @0 = input[0][0] */
@@ -249,9 +249,9 @@ void casadi_f1_decref(void) {
   casadi_f4_decref();
 }
 
-/* hexocp_wf_pre:(memory[258],extra[154],sensors[45],parameters[40])->(memory_planned[258],C_P[18],status,qp_in[43],geometry[32]) */
+/* hexocp_wf_pre:(memory[258],extra[154],sensors[45],parameters[54])->(memory_planned[258],C_P[18],status,qp_in[43],geometry[32]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+5, *w4=w+3384, *w5=w+3642, w6, *w7=w+3660, *w8=w+3703;
+  casadi_real **res1=res+5, *w4=w+3426, *w5=w+3684, w6, *w7=w+3702, *w8=w+3745;
   const casadi_real **arg1=arg+4, *wr0, *wr1, *wr2, *wr3;
   /* #0: @0 = input[0][0] */
   wr0 = arg[0] ? arg[0] : casadi_zeros;
@@ -368,7 +368,7 @@ CASADI_SYMBOL_EXPORT int hexocp_wf_pre_work(casadi_int *sz_arg, casadi_int* sz_r
   if (sz_arg) *sz_arg = 31;
   if (sz_res) *sz_res = 28;
   if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 3735;
+  if (sz_w) *sz_w = 3777;
   return 0;
 }
 
@@ -376,7 +376,7 @@ CASADI_SYMBOL_EXPORT int hexocp_wf_pre_work_bytes(casadi_int *sz_arg, casadi_int
   if (sz_arg) *sz_arg = 31*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 28*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 3735*sizeof(casadi_real);
+  if (sz_w) *sz_w = 3777*sizeof(casadi_real);
   return 0;
 }
 

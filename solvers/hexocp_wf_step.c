@@ -119,7 +119,7 @@ void hexocp_wf_step_decref(void) {}
 
 static const casadi_int hexocp_wf_step_sp_in0[3] = {412, 1, 1}; /* dense 412 x 1 */
 static const casadi_int hexocp_wf_step_sp_in1[3] = {45, 1, 1}; /* dense 45 x 1 */
-static const casadi_int hexocp_wf_step_sp_in2[3] = {40, 1, 1}; /* dense 40 x 1 */
+static const casadi_int hexocp_wf_step_sp_in2[3] = {54, 1, 1}; /* dense 54 x 1 */
 static const casadi_int hexocp_wf_step_sp_out0[3] = {412, 1, 1}; /* dense 412 x 1 */
 static const casadi_int hexocp_wf_step_sp_out1[3] = {18, 1, 1}; /* dense 18 x 1 */
 static const casadi_int hexocp_wf_step_sp_out2[3] = {1, 1, 1}; /* dense 1 x 1 */

@@ -34,7 +34,7 @@ int hexocp_wft_post_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_in
 #define hexocp_wft_post_SZ_ARG 61
 #define hexocp_wft_post_SZ_RES 22
 #define hexocp_wft_post_SZ_IW 0
-#define hexocp_wft_post_SZ_W 5847
+#define hexocp_wft_post_SZ_W 5902
 void hexocp_wft_post_casadi_version(int* major, int* minor, int* patch);
 int hexocp_wft_post_casadi_int_size(void);
 int hexocp_wft_post_casadi_real_size(void);

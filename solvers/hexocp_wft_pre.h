@@ -34,7 +34,7 @@ int hexocp_wft_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int
 #define hexocp_wft_pre_SZ_ARG 49
 #define hexocp_wft_pre_SZ_RES 54
 #define hexocp_wft_pre_SZ_IW 0
-#define hexocp_wft_pre_SZ_W 3735
+#define hexocp_wft_pre_SZ_W 3777
 void hexocp_wft_pre_casadi_version(int* major, int* minor, int* patch);
 int hexocp_wft_pre_casadi_int_size(void);
 int hexocp_wft_pre_casadi_real_size(void);

@@ -39,7 +39,7 @@ int hexocp_wft_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_in
 #define hexocp_wft_step_SZ_ARG 64
 #define hexocp_wft_step_SZ_RES 57
 #define hexocp_wft_step_SZ_IW 0
-#define hexocp_wft_step_SZ_W 6685
+#define hexocp_wft_step_SZ_W 6740
 
 #ifdef __cplusplus
 } /* extern "C" */

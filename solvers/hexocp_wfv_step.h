@@ -39,7 +39,7 @@ int hexocp_wfv_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_in
 #define hexocp_wfv_step_SZ_ARG 64
 #define hexocp_wfv_step_SZ_RES 31
 #define hexocp_wfv_step_SZ_IW 0
-#define hexocp_wfv_step_SZ_W 6685
+#define hexocp_wfv_step_SZ_W 6740
 
 #ifdef __cplusplus
 } /* extern "C" */

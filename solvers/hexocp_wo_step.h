@@ -34,7 +34,7 @@ int hexocp_wo_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int
 #define hexocp_wo_step_SZ_ARG 30
 #define hexocp_wo_step_SZ_RES 24
 #define hexocp_wo_step_SZ_IW 0
-#define hexocp_wo_step_SZ_W 3708
+#define hexocp_wo_step_SZ_W 3750
 void hexocp_wo_step_casadi_version(int* major, int* minor, int* patch);
 int hexocp_wo_step_casadi_int_size(void);
 int hexocp_wo_step_casadi_real_size(void);

@@ -163,7 +163,7 @@ CASADI_SYMBOL_EXPORT int hexocp_wt_ocp_plan_max_num_threads(void) { return CASAD
 
 static const casadi_int casadi_s0[3] = {258, 1, 1};
 static const casadi_int casadi_s1[3] = {45, 1, 1};
-static const casadi_int casadi_s2[3] = {40, 1, 1};
+static const casadi_int casadi_s2[3] = {54, 1, 1};
 static const casadi_int casadi_s3[3] = {18, 1, 1};
 static const casadi_int casadi_s4[3] = {1, 1, 1};
 
@@ -199,7 +199,7 @@ void casadi_f2_incref(void) {
 void casadi_f2_decref(void) {
 }
 
-/* hexocp_tick_estimate:(i0[258],i1[45],i2[40])->(o0[258]) */
+/* hexocp_tick_estimate:(i0[258],i1[45],i2[54])->(o0[258]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_tick_estimate(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -218,7 +218,7 @@ void casadi_f3_incref(void) {
 void casadi_f3_decref(void) {
 }
 
-/* hexocp_wt_cycle_flag:(i0[258],i1[45],i2[40])->(o0) */
+/* hexocp_wt_cycle_flag:(i0[258],i1[45],i2[54])->(o0) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_wt_cycle_flag(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -237,7 +237,7 @@ void casadi_f4_incref(void) {
 void casadi_f4_decref(void) {
 }
 
-/* hexocp_tick_keep:(i0[258],i1[45],i2[40])->(o0[258]) */
+/* hexocp_tick_keep:(i0[258],i1[45],i2[54])->(o0[258]) */
 static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_tick_keep(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -256,7 +256,7 @@ void casadi_f6_incref(void) {
 void casadi_f6_decref(void) {
 }
 
-/* hexocp_wt_cycle:(i0[258],i1[45],i2[40])->(o0[258]) */
+/* hexocp_wt_cycle:(i0[258],i1[45],i2[54])->(o0[258]) */
 static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_wt_cycle(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -275,7 +275,7 @@ void casadi_f8_incref(void) {
 void casadi_f8_decref(void) {
 }
 
-/* wt_ocp_ocp_inputs:(i0[258],i1[258],i2[40])->(o0[3],o1[3],o2[3],o3[3],o4[18],o5[6],o6[3],o7,o8[3]) */
+/* wt_ocp_ocp_inputs:(i0[258],i1[258],i2[54])->(o0[3],o1[3],o2[3],o3[3],o4[18],o5[6],o6[3],o7,o8[3]) */
 static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   w[0]=0.;
   if (res[0]!=0) res[0][0]=w[0];
@@ -380,92 +380,148 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w[15]=(w[15]<w[5]);
   w[4]=(w[4]&&w[15]);
   w[15]=arg[2]? arg[2][21] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][22] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][23] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][24] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][25] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][26] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][27] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][28] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][29] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][30] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][31] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][32] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][33] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][34] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][35] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][36] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][37] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][38] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
-  w[15]=arg[2]? arg[2][39] : 0;
-  w[15]=casadi_fabs(w[15]);
-  w[15]=(w[15]<w[5]);
-  w[4]=(w[4]&&w[15]);
+  w[16]=casadi_fabs(w[15]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][22] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][23] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][24] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][25] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][26] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][27] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][28] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][29] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][30] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][31] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][32] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][33] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][34] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][35] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][36] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][37] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][38] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][39] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][40] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][41] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][42] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][43] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][44] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][45] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][46] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][47] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][48] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][49] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][50] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][51] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][52] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
+  w[16]=arg[2]? arg[2][53] : 0;
+  w[16]=casadi_fabs(w[16]);
+  w[16]=(w[16]<w[5]);
+  w[4]=(w[4]&&w[16]);
   w[7]=(w[4]?w[7]:0);
   w[7]=casadi_fabs(w[7]);
   w[7]=(w[0]<w[7]);
   w[7]=(!w[7]);
   w[11]=(w[4]?w[11]:0);
-  w[15]=arg[1]? arg[1][226] : 0;
-  w[11]=(w[11]-w[15]);
-  w[15]=sin(w[11]);
+  w[16]=arg[1]? arg[1][226] : 0;
+  w[11]=(w[11]-w[16]);
+  w[16]=sin(w[11]);
   w[11]=cos(w[11]);
-  w[15]=atan2(w[15],w[11]);
-  w[7]=(w[7]?w[15]:0);
+  w[16]=atan2(w[16],w[11]);
+  w[7]=(w[7]?w[16]:0);
   if (res[3]!=0) res[3][0]=w[7];
   w[12]=(w[4]?w[12]:0);
   if (res[3]!=0) res[3][1]=w[12];
@@ -513,93 +569,100 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[5]!=0) res[5][1]=w[12];
   w[7]=arg[1]? arg[1][46] : 0;
   if (res[5]!=0) res[5][2]=w[7];
-  w[15]=arg[1]? arg[1][47] : 0;
-  if (res[5]!=0) res[5][3]=w[15];
+  w[16]=arg[1]? arg[1][47] : 0;
+  if (res[5]!=0) res[5][3]=w[16];
   w[11]=arg[1]? arg[1][48] : 0;
   if (res[5]!=0) res[5][4]=w[11];
-  w[16]=arg[1]? arg[1][49] : 0;
-  if (res[5]!=0) res[5][5]=w[16];
-  w[17]=arg[1]? arg[1][51] : 0;
-  w[18]=cos(w[17]);
-  w[19]=arg[0]? arg[0][0] : 0;
-  w[20]=(w[0]<w[8]);
-  w[21]=(w[0]<w[9]);
-  w[22]=1.;
-  w[23]=(w[9]<w[22]);
-  w[21]=(w[21]&&w[23]);
-  w[20]=(w[20]&&w[21]);
-  w[20]=(w[4]&&w[20]);
-  w[21]=(w[0]<w[14]);
+  w[17]=arg[1]? arg[1][49] : 0;
+  if (res[5]!=0) res[5][5]=w[17];
+  w[18]=arg[1]? arg[1][51] : 0;
+  w[19]=cos(w[18]);
+  w[20]=arg[0]? arg[0][0] : 0;
+  w[21]=(w[0]<w[8]);
+  w[22]=(w[0]<w[9]);
+  w[23]=1.;
+  w[24]=(w[9]<w[23]);
+  w[22]=(w[22]&&w[24]);
+  w[21]=(w[21]&&w[22]);
+  w[21]=(w[4]&&w[21]);
+  w[22]=(w[0]<w[14]);
   w[10]=(w[0]<w[10]);
-  w[21]=(w[21]&&w[10]);
-  w[20]=(w[20]&&w[21]);
-  w[14]=(w[20]?w[14]:0);
-  w[21]=(!w[20]);
+  w[22]=(w[22]&&w[10]);
+  w[21]=(w[21]&&w[22]);
+  w[14]=(w[21]?w[14]:0);
+  w[22]=(!w[21]);
   w[10]=1.0000000000000000e-03;
-  w[21]=(w[21]?w[10]:0);
-  w[14]=(w[14]+w[21]);
-  w[19]=(w[19]+w[14]);
-  w[9]=(w[20]?w[9]:0);
-  w[21]=(!w[20]);
+  w[22]=(w[22]?w[10]:0);
+  w[14]=(w[14]+w[22]);
+  w[20]=(w[20]+w[14]);
+  w[9]=(w[21]?w[9]:0);
+  w[22]=(!w[21]);
   w[10]=5.0000000000000000e-01;
-  w[21]=(w[21]?w[10]:0);
-  w[9]=(w[9]+w[21]);
-  w[8]=(w[20]?w[8]:0);
-  w[20]=(!w[20]);
-  w[21]=10.;
-  w[20]=(w[20]?w[21]:0);
-  w[8]=(w[8]+w[20]);
-  w[20]=(w[9]*w[8]);
-  w[20]=(w[19]<w[20]);
-  w[21]=(w[20]?w[10]:0);
-  w[20]=(!w[20]);
-  w[20]=(w[20]?w[22]:0);
-  w[21]=(w[21]+w[20]);
-  w[3]=(w[21]*w[3]);
+  w[22]=(w[22]?w[10]:0);
+  w[9]=(w[9]+w[22]);
+  w[8]=(w[21]?w[8]:0);
+  w[21]=(!w[21]);
+  w[22]=10.;
+  w[21]=(w[21]?w[22]:0);
+  w[8]=(w[8]+w[21]);
+  w[21]=(w[9]*w[8]);
+  w[21]=(w[20]<w[21]);
+  w[15]=(w[4]?w[15]:0);
+  w[22]=(!w[4]);
+  w[22]=(w[22]?w[10]:0);
+  w[15]=(w[15]+w[22]);
+  w[22]=5.0000000000000003e-02;
+  w[15]=casadi_fmax(w[15],w[22]);
+  w[15]=casadi_fmin(w[15],w[23]);
+  w[15]=(w[21]?w[15]:0);
+  w[21]=(!w[21]);
+  w[21]=(w[21]?w[23]:0);
+  w[15]=(w[15]+w[21]);
+  w[3]=(w[15]*w[3]);
   w[3]=(w[4]?w[3]:0);
-  w[20]=(w[9]*w[8]);
-  w[23]=9.9999999999999995e-07;
-  w[20]=casadi_fmax(w[20],w[23]);
-  w[3]=(w[3]/w[20]);
-  w[24]=(w[18]*w[3]);
-  w[17]=sin(w[17]);
+  w[21]=(w[9]*w[8]);
+  w[22]=9.9999999999999995e-07;
+  w[21]=casadi_fmax(w[21],w[22]);
+  w[3]=(w[3]/w[21]);
+  w[24]=(w[19]*w[3]);
+  w[18]=sin(w[18]);
   w[25]=arg[1]? arg[1][52] : 0;
   w[26]=sin(w[25]);
-  w[27]=(w[17]*w[26]);
-  w[21]=(w[21]*w[6]);
-  w[4]=(w[4]?w[21]:0);
-  w[4]=(w[4]/w[20]);
+  w[27]=(w[18]*w[26]);
+  w[15]=(w[15]*w[6]);
+  w[4]=(w[4]?w[15]:0);
+  w[4]=(w[4]/w[21]);
   w[27]=(w[27]*w[4]);
   w[24]=(w[24]+w[27]);
   w[13]=(w[10]<w[13]);
   w[27]=(w[9]*w[8]);
-  w[20]=casadi_fabs(w[19]);
-  w[20]=(w[20]<w[5]);
-  w[21]=casadi_fabs(w[8]);
+  w[21]=casadi_fabs(w[20]);
   w[21]=(w[21]<w[5]);
-  w[20]=(w[20]&&w[21]);
-  w[21]=casadi_fabs(w[9]);
-  w[21]=(w[21]<w[5]);
-  w[20]=(w[20]&&w[21]);
-  w[23]=(w[23]<w[8]);
-  w[20]=(w[20]&&w[23]);
-  w[23]=(w[0]<w[9]);
-  w[21]=(w[9]<w[22]);
-  w[23]=(w[23]&&w[21]);
-  w[20]=(w[20]&&w[23]);
-  w[19]=(w[20]?w[19]:0);
-  w[23]=(w[0]<w[19]);
-  w[23]=(w[20]&&w[23]);
-  w[9]=(w[20]?w[9]:0);
-  w[21]=(!w[20]);
-  w[21]=(w[21]?w[10]:0);
-  w[9]=(w[9]+w[21]);
-  w[21]=(w[20]?w[8]:0);
-  w[20]=(!w[20]);
-  w[20]=(w[20]?w[22]:0);
-  w[21]=(w[21]+w[20]);
-  w[20]=(w[19]/w[21]);
-  w[5]=(w[20]+w[9]);
+  w[15]=casadi_fabs(w[8]);
+  w[15]=(w[15]<w[5]);
+  w[21]=(w[21]&&w[15]);
+  w[15]=casadi_fabs(w[9]);
+  w[15]=(w[15]<w[5]);
+  w[21]=(w[21]&&w[15]);
+  w[22]=(w[22]<w[8]);
+  w[21]=(w[21]&&w[22]);
+  w[22]=(w[0]<w[9]);
+  w[15]=(w[9]<w[23]);
+  w[22]=(w[22]&&w[15]);
+  w[21]=(w[21]&&w[22]);
+  w[20]=(w[21]?w[20]:0);
+  w[22]=(w[0]<w[20]);
+  w[22]=(w[21]&&w[22]);
+  w[9]=(w[21]?w[9]:0);
+  w[15]=(!w[21]);
+  w[15]=(w[15]?w[10]:0);
+  w[9]=(w[9]+w[15]);
+  w[15]=(w[21]?w[8]:0);
+  w[21]=(!w[21]);
+  w[21]=(w[21]?w[23]:0);
+  w[15]=(w[15]+w[21]);
+  w[21]=(w[20]/w[15]);
+  w[5]=(w[21]+w[9]);
   w[6]=floor(w[5]);
   w[5]=(w[5]-w[6]);
   w[5]=casadi_fmax(w[5],w[0]);
@@ -607,22 +670,22 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w[5]=casadi_fmin(w[5],w[6]);
   w[28]=(w[9]<=w[5]);
   w[29]=(w[5]-w[9]);
-  w[29]=(w[29]*w[21]);
+  w[29]=(w[29]*w[15]);
   w[30]=1.0000000000000001e-09;
-  w[30]=(w[30]*w[21]);
-  w[30]=(w[19]+w[30]);
+  w[30]=(w[30]*w[15]);
+  w[30]=(w[20]+w[30]);
   w[31]=(w[29]<=w[30]);
   w[28]=(w[28]&&w[31]);
-  w[28]=(w[23]&&w[28]);
+  w[28]=(w[22]&&w[28]);
   w[31]=(!w[28]);
   w[32]=(w[5]<w[9]);
-  w[32]=(w[23]&&w[32]);
-  w[5]=(w[5]*w[21]);
-  w[19]=casadi_fmax(w[19],w[0]);
-  w[5]=casadi_fmin(w[5],w[19]);
+  w[32]=(w[22]&&w[32]);
+  w[5]=(w[5]*w[15]);
+  w[20]=casadi_fmax(w[20],w[0]);
+  w[5]=casadi_fmin(w[5],w[20]);
   w[5]=(w[32]?w[5]:0);
   w[32]=(!w[32]);
-  w[32]=(w[32]?w[19]:0);
+  w[32]=(w[32]?w[20]:0);
   w[5]=(w[5]+w[32]);
   w[31]=(w[31]?w[5]:0);
   w[31]=(w[27]-w[31]);
@@ -634,7 +697,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w[13]=(w[13]?w[28]:0);
   w[31]=(w[31]+w[13]);
   w[12]=(w[10]<w[12]);
-  w[13]=(w[20]-w[10]);
+  w[13]=(w[21]-w[10]);
   w[13]=(w[13]+w[9]);
   w[28]=floor(w[13]);
   w[13]=(w[13]-w[28]);
@@ -642,18 +705,18 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w[13]=casadi_fmin(w[13],w[6]);
   w[28]=(w[9]<=w[13]);
   w[29]=(w[13]-w[9]);
-  w[29]=(w[29]*w[21]);
+  w[29]=(w[29]*w[15]);
   w[5]=(w[29]<=w[30]);
   w[28]=(w[28]&&w[5]);
-  w[28]=(w[23]&&w[28]);
+  w[28]=(w[22]&&w[28]);
   w[5]=(!w[28]);
   w[32]=(w[13]<w[9]);
-  w[32]=(w[23]&&w[32]);
-  w[13]=(w[13]*w[21]);
-  w[13]=casadi_fmin(w[13],w[19]);
+  w[32]=(w[22]&&w[32]);
+  w[13]=(w[13]*w[15]);
+  w[13]=casadi_fmin(w[13],w[20]);
   w[13]=(w[32]?w[13]:0);
   w[32]=(!w[32]);
-  w[32]=(w[32]?w[19]:0);
+  w[32]=(w[32]?w[20]:0);
   w[13]=(w[13]+w[32]);
   w[5]=(w[5]?w[13]:0);
   w[5]=(w[27]-w[5]);
@@ -665,25 +728,25 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w[5]=(w[5]+w[12]);
   w[31]=casadi_fmin(w[31],w[5]);
   w[7]=(w[10]<w[7]);
-  w[5]=(w[20]+w[9]);
+  w[5]=(w[21]+w[9]);
   w[12]=floor(w[5]);
   w[5]=(w[5]-w[12]);
   w[5]=casadi_fmax(w[5],w[0]);
   w[5]=casadi_fmin(w[5],w[6]);
   w[12]=(w[9]<=w[5]);
   w[28]=(w[5]-w[9]);
-  w[28]=(w[28]*w[21]);
+  w[28]=(w[28]*w[15]);
   w[29]=(w[28]<=w[30]);
   w[12]=(w[12]&&w[29]);
-  w[12]=(w[23]&&w[12]);
+  w[12]=(w[22]&&w[12]);
   w[29]=(!w[12]);
   w[13]=(w[5]<w[9]);
-  w[13]=(w[23]&&w[13]);
-  w[5]=(w[5]*w[21]);
-  w[5]=casadi_fmin(w[5],w[19]);
+  w[13]=(w[22]&&w[13]);
+  w[5]=(w[5]*w[15]);
+  w[5]=casadi_fmin(w[5],w[20]);
   w[5]=(w[13]?w[5]:0);
   w[13]=(!w[13]);
-  w[13]=(w[13]?w[19]:0);
+  w[13]=(w[13]?w[20]:0);
   w[5]=(w[5]+w[13]);
   w[29]=(w[29]?w[5]:0);
   w[29]=(w[27]-w[29]);
@@ -694,8 +757,8 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w[7]=(w[7]?w[12]:0);
   w[29]=(w[29]+w[7]);
   w[31]=casadi_fmin(w[31],w[29]);
-  w[15]=(w[10]<w[15]);
-  w[29]=(w[20]-w[10]);
+  w[16]=(w[10]<w[16]);
+  w[29]=(w[21]-w[10]);
   w[29]=(w[29]+w[9]);
   w[7]=floor(w[29]);
   w[29]=(w[29]-w[7]);
@@ -703,123 +766,123 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w[29]=casadi_fmin(w[29],w[6]);
   w[7]=(w[9]<=w[29]);
   w[12]=(w[29]-w[9]);
-  w[12]=(w[12]*w[21]);
+  w[12]=(w[12]*w[15]);
   w[28]=(w[12]<=w[30]);
   w[7]=(w[7]&&w[28]);
-  w[7]=(w[23]&&w[7]);
+  w[7]=(w[22]&&w[7]);
   w[28]=(!w[7]);
   w[5]=(w[29]<w[9]);
-  w[5]=(w[23]&&w[5]);
-  w[29]=(w[29]*w[21]);
-  w[29]=casadi_fmin(w[29],w[19]);
+  w[5]=(w[22]&&w[5]);
+  w[29]=(w[29]*w[15]);
+  w[29]=casadi_fmin(w[29],w[20]);
   w[29]=(w[5]?w[29]:0);
   w[5]=(!w[5]);
-  w[5]=(w[5]?w[19]:0);
+  w[5]=(w[5]?w[20]:0);
   w[29]=(w[29]+w[5]);
   w[28]=(w[28]?w[29]:0);
   w[28]=(w[27]-w[28]);
-  w[28]=(w[15]?w[28]:0);
-  w[15]=(!w[15]);
+  w[28]=(w[16]?w[28]:0);
+  w[16]=(!w[16]);
   w[7]=(w[7]?w[12]:0);
   w[7]=(w[8]-w[7]);
-  w[15]=(w[15]?w[7]:0);
-  w[28]=(w[28]+w[15]);
+  w[16]=(w[16]?w[7]:0);
+  w[28]=(w[28]+w[16]);
   w[31]=casadi_fmin(w[31],w[28]);
   w[11]=(w[10]<w[11]);
-  w[28]=(w[20]+w[9]);
-  w[15]=floor(w[28]);
-  w[28]=(w[28]-w[15]);
+  w[28]=(w[21]+w[9]);
+  w[16]=floor(w[28]);
+  w[28]=(w[28]-w[16]);
   w[28]=casadi_fmax(w[28],w[0]);
   w[28]=casadi_fmin(w[28],w[6]);
-  w[15]=(w[9]<=w[28]);
+  w[16]=(w[9]<=w[28]);
   w[7]=(w[28]-w[9]);
-  w[7]=(w[7]*w[21]);
+  w[7]=(w[7]*w[15]);
   w[12]=(w[7]<=w[30]);
-  w[15]=(w[15]&&w[12]);
-  w[15]=(w[23]&&w[15]);
-  w[12]=(!w[15]);
+  w[16]=(w[16]&&w[12]);
+  w[16]=(w[22]&&w[16]);
+  w[12]=(!w[16]);
   w[29]=(w[28]<w[9]);
-  w[29]=(w[23]&&w[29]);
-  w[28]=(w[28]*w[21]);
-  w[28]=casadi_fmin(w[28],w[19]);
+  w[29]=(w[22]&&w[29]);
+  w[28]=(w[28]*w[15]);
+  w[28]=casadi_fmin(w[28],w[20]);
   w[28]=(w[29]?w[28]:0);
   w[29]=(!w[29]);
-  w[29]=(w[29]?w[19]:0);
+  w[29]=(w[29]?w[20]:0);
   w[28]=(w[28]+w[29]);
   w[12]=(w[12]?w[28]:0);
   w[12]=(w[27]-w[12]);
   w[12]=(w[11]?w[12]:0);
   w[11]=(!w[11]);
-  w[15]=(w[15]?w[7]:0);
-  w[15]=(w[8]-w[15]);
-  w[11]=(w[11]?w[15]:0);
+  w[16]=(w[16]?w[7]:0);
+  w[16]=(w[8]-w[16]);
+  w[11]=(w[11]?w[16]:0);
   w[12]=(w[12]+w[11]);
   w[31]=casadi_fmin(w[31],w[12]);
-  w[16]=(w[10]<w[16]);
-  w[20]=(w[20]-w[10]);
-  w[20]=(w[20]+w[9]);
-  w[12]=floor(w[20]);
-  w[20]=(w[20]-w[12]);
-  w[20]=casadi_fmax(w[20],w[0]);
-  w[20]=casadi_fmin(w[20],w[6]);
-  w[6]=(w[9]<=w[20]);
-  w[0]=(w[20]-w[9]);
-  w[0]=(w[0]*w[21]);
+  w[17]=(w[10]<w[17]);
+  w[21]=(w[21]-w[10]);
+  w[21]=(w[21]+w[9]);
+  w[12]=floor(w[21]);
+  w[21]=(w[21]-w[12]);
+  w[21]=casadi_fmax(w[21],w[0]);
+  w[21]=casadi_fmin(w[21],w[6]);
+  w[6]=(w[9]<=w[21]);
+  w[0]=(w[21]-w[9]);
+  w[0]=(w[0]*w[15]);
   w[30]=(w[0]<=w[30]);
   w[6]=(w[6]&&w[30]);
-  w[6]=(w[23]&&w[6]);
+  w[6]=(w[22]&&w[6]);
   w[30]=(!w[6]);
-  w[9]=(w[20]<w[9]);
-  w[23]=(w[23]&&w[9]);
-  w[20]=(w[20]*w[21]);
-  w[20]=casadi_fmin(w[20],w[19]);
-  w[20]=(w[23]?w[20]:0);
-  w[23]=(!w[23]);
-  w[23]=(w[23]?w[19]:0);
-  w[20]=(w[20]+w[23]);
-  w[30]=(w[30]?w[20]:0);
+  w[9]=(w[21]<w[9]);
+  w[22]=(w[22]&&w[9]);
+  w[21]=(w[21]*w[15]);
+  w[21]=casadi_fmin(w[21],w[20]);
+  w[21]=(w[22]?w[21]:0);
+  w[22]=(!w[22]);
+  w[22]=(w[22]?w[20]:0);
+  w[21]=(w[21]+w[22]);
+  w[30]=(w[30]?w[21]:0);
   w[27]=(w[27]-w[30]);
-  w[27]=(w[16]?w[27]:0);
-  w[16]=(!w[16]);
+  w[27]=(w[17]?w[27]:0);
+  w[17]=(!w[17]);
   w[6]=(w[6]?w[0]:0);
   w[8]=(w[8]-w[6]);
-  w[16]=(w[16]?w[8]:0);
-  w[27]=(w[27]+w[16]);
+  w[17]=(w[17]?w[8]:0);
+  w[27]=(w[27]+w[17]);
   w[31]=casadi_fmin(w[31],w[27]);
   w[31]=casadi_fmax(w[31],w[14]);
   w[14]=arg[1]? arg[1][3] : 0;
   w[31]=(w[31]/w[14]);
-  w[22]=casadi_fmin(w[22],w[31]);
-  w[24]=(w[24]*w[22]);
+  w[23]=casadi_fmin(w[23],w[31]);
+  w[24]=(w[24]*w[23]);
   if (res[6]!=0) res[6][0]=w[24];
   w[25]=cos(w[25]);
   w[25]=(w[25]*w[4]);
-  w[25]=(w[25]*w[22]);
+  w[25]=(w[25]*w[23]);
   if (res[6]!=0) res[6][1]=w[25];
-  w[18]=(w[18]*w[26]);
-  w[18]=(w[18]*w[4]);
-  w[17]=(w[17]*w[3]);
-  w[18]=(w[18]-w[17]);
-  w[18]=(w[18]*w[22]);
-  if (res[6]!=0) res[6][2]=w[18];
+  w[19]=(w[19]*w[26]);
+  w[19]=(w[19]*w[4]);
+  w[18]=(w[18]*w[3]);
+  w[19]=(w[19]-w[18]);
+  w[19]=(w[19]*w[23]);
+  if (res[6]!=0) res[6][2]=w[19];
   if (res[7]!=0) res[7][0]=w[14];
   w[14]=arg[0]? arg[0][1] : 0;
   w[14]=(w[14]<w[10]);
   w[10]=(!w[14]);
-  w[18]=arg[0]? arg[0][223] : 0;
-  w[22]=arg[1]? arg[1][4] : 0;
-  w[17]=arg[0]? arg[0][4] : 0;
-  w[22]=(w[22]-w[17]);
-  w[17]=sin(w[22]);
-  w[22]=cos(w[22]);
-  w[17]=atan2(w[17],w[22]);
-  w[18]=(w[18]-w[17]);
-  w[18]=(w[10]?w[18]:0);
-  if (res[8]!=0) res[8][0]=w[18];
+  w[19]=arg[0]? arg[0][223] : 0;
+  w[23]=arg[1]? arg[1][4] : 0;
+  w[18]=arg[0]? arg[0][4] : 0;
+  w[23]=(w[23]-w[18]);
+  w[18]=sin(w[23]);
+  w[23]=cos(w[23]);
+  w[18]=atan2(w[18],w[23]);
+  w[19]=(w[19]-w[18]);
+  w[19]=(w[10]?w[19]:0);
+  if (res[8]!=0) res[8][0]=w[19];
   w[1]=(w[14]?w[1]:0);
-  w[18]=arg[0]? arg[0][224] : 0;
-  w[18]=(w[10]?w[18]:0);
-  w[1]=(w[1]+w[18]);
+  w[19]=arg[0]? arg[0][224] : 0;
+  w[19]=(w[10]?w[19]:0);
+  w[1]=(w[1]+w[19]);
   if (res[8]!=0) res[8][1]=w[1];
   w[14]=(w[14]?w[2]:0);
   w[2]=arg[0]? arg[0][225] : 0;
@@ -1566,7 +1629,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-/* wt_ocp_cycle:(i0[258],i1[45],i2[40])->(o0[258]) */
+/* wt_ocp_cycle:(i0[258],i1[45],i2[54])->(o0[258]) */
 static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real **res1=res+1, *w00=w+2762, *w03=w+3020, *w04=w+3278, *w05=w+3281, *w06=w+3284, *w07=w+3287, *w08=w+3290, *w09=w+3308, *w10=w+3314, w11, *w12=w+3317;
   casadi_real *w13=w+3320, w14, w15;
@@ -1643,7 +1706,7 @@ void casadi_f7_decref(void) {
   casadi_f10_decref();
 }
 
-/* wt_ocp_cycle_switch:(i0,i1[258],i2[45],i3[40])->(o0[258]) */
+/* wt_ocp_cycle_switch:(i0,i1[258],i2[45],i3[54])->(o0[258]) */
 static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   int flag, mid;
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
@@ -1668,7 +1731,7 @@ void casadi_f5_decref(void) {
   casadi_f7_decref();
 }
 
-/* hexocp_wt_plan_tick:(i0[258],i1[45],i2[40])->(o0[258],o1[18],o2) */
+/* hexocp_wt_plan_tick:(i0[258],i1[45],i2[54])->(o0[258],o1[18],o2) */
 static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_wt_plan_tick(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -1687,9 +1750,9 @@ void casadi_f12_incref(void) {
 void casadi_f12_decref(void) {
 }
 
-/* wt_ocp_plan:(memory[258],sensors[45],parameters[40])->(memory_planned[258],C_P[18],status) */
+/* wt_ocp_plan:(memory[258],sensors[45],parameters[54])->(memory_planned[258],C_P[18],status) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+3, *w0=w+3411, *w1=w+3669, w2, w5, *w6=w+3927, w7;
+  casadi_real **res1=res+3, *w0=w+3425, *w1=w+3683, w2, w5, *w6=w+3941, w7;
   const casadi_real **arg1=arg+3, *wr0, *wr3, *wr4;
   int flag, mid;
   /* #0: @0 = input[0][0] */
@@ -1777,9 +1840,9 @@ void casadi_f1_decref(void) {
   casadi_f12_decref();
 }
 
-/* hexocp_wt_ocp_plan:(memory[258],sensors[45],parameters[40])->(memory_planned[258],C_P[18],status) */
+/* hexocp_wt_ocp_plan:(memory[258],sensors[45],parameters[54])->(memory_planned[258],C_P[18],status) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+3, *w3=w+4033, *w4=w+4291, w5;
+  casadi_real **res1=res+3, *w3=w+4061, *w4=w+4319, w5;
   const casadi_real **arg1=arg+3, *wr0, *wr1, *wr2;
   /* #0: @0 = input[0][0] */
   wr0 = arg[0] ? arg[0] : casadi_zeros;
@@ -1881,7 +1944,7 @@ CASADI_SYMBOL_EXPORT int hexocp_wt_ocp_plan_work(casadi_int *sz_arg, casadi_int*
   if (sz_arg) *sz_arg = 86;
   if (sz_res) *sz_res = 54;
   if (sz_iw) *sz_iw = 75;
-  if (sz_w) *sz_w = 4309;
+  if (sz_w) *sz_w = 4337;
   return 0;
 }
 
@@ -1889,7 +1952,7 @@ CASADI_SYMBOL_EXPORT int hexocp_wt_ocp_plan_work_bytes(casadi_int *sz_arg, casad
   if (sz_arg) *sz_arg = 86*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 54*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 75*sizeof(casadi_int);
-  if (sz_w) *sz_w = 4309*sizeof(casadi_real);
+  if (sz_w) *sz_w = 4337*sizeof(casadi_real);
   return 0;
 }
 

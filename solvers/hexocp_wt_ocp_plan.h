@@ -34,7 +34,7 @@ int hexocp_wt_ocp_plan_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi
 #define hexocp_wt_ocp_plan_SZ_ARG 86
 #define hexocp_wt_ocp_plan_SZ_RES 54
 #define hexocp_wt_ocp_plan_SZ_IW 75
-#define hexocp_wt_ocp_plan_SZ_W 4309
+#define hexocp_wt_ocp_plan_SZ_W 4337
 void hexocp_wt_ocp_plan_casadi_version(int* major, int* minor, int* patch);
 int hexocp_wt_ocp_plan_casadi_int_size(void);
 int hexocp_wt_ocp_plan_casadi_real_size(void);

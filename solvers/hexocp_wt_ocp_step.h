@@ -34,7 +34,7 @@ int hexocp_wt_ocp_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi
 #define hexocp_wt_ocp_step_SZ_ARG 95
 #define hexocp_wt_ocp_step_SZ_RES 63
 #define hexocp_wt_ocp_step_SZ_IW 75
-#define hexocp_wt_ocp_step_SZ_W 5826
+#define hexocp_wt_ocp_step_SZ_W 5882
 void hexocp_wt_ocp_step_casadi_version(int* major, int* minor, int* patch);
 int hexocp_wt_ocp_step_casadi_int_size(void);
 int hexocp_wt_ocp_step_casadi_real_size(void);

@@ -120,7 +120,7 @@ CASADI_SYMBOL_EXPORT int hexocp_wt_plan_max_num_threads(void) { return CASADI_MA
 
 static const casadi_int casadi_s0[3] = {258, 1, 1};
 static const casadi_int casadi_s1[3] = {45, 1, 1};
-static const casadi_int casadi_s2[3] = {40, 1, 1};
+static const casadi_int casadi_s2[3] = {54, 1, 1};
 static const casadi_int casadi_s3[3] = {18, 1, 1};
 static const casadi_int casadi_s4[3] = {1, 1, 1};
 
@@ -155,7 +155,7 @@ void casadi_f2_incref(void) {
 void casadi_f2_decref(void) {
 }
 
-/* hexocp_tick_estimate:(i0[258],i1[45],i2[40])->(o0[258]) */
+/* hexocp_tick_estimate:(i0[258],i1[45],i2[54])->(o0[258]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_tick_estimate(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -174,7 +174,7 @@ void casadi_f3_incref(void) {
 void casadi_f3_decref(void) {
 }
 
-/* hexocp_wt_cycle_flag:(i0[258],i1[45],i2[40])->(o0) */
+/* hexocp_wt_cycle_flag:(i0[258],i1[45],i2[54])->(o0) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_wt_cycle_flag(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -193,7 +193,7 @@ void casadi_f4_incref(void) {
 void casadi_f4_decref(void) {
 }
 
-/* hexocp_tick_keep:(i0[258],i1[45],i2[40])->(o0[258]) */
+/* hexocp_tick_keep:(i0[258],i1[45],i2[54])->(o0[258]) */
 static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_tick_keep(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -212,7 +212,7 @@ void casadi_f6_incref(void) {
 void casadi_f6_decref(void) {
 }
 
-/* hexocp_wt_cycle:(i0[258],i1[45],i2[40])->(o0[258]) */
+/* hexocp_wt_cycle:(i0[258],i1[45],i2[54])->(o0[258]) */
 static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_wt_cycle(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -231,7 +231,7 @@ void casadi_f7_incref(void) {
 void casadi_f7_decref(void) {
 }
 
-/* wt_cycle_switch:(i0,i1[258],i2[45],i3[40])->(o0[258]) */
+/* wt_cycle_switch:(i0,i1[258],i2[45],i3[54])->(o0[258]) */
 static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   int flag, mid;
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
@@ -260,7 +260,7 @@ void casadi_f5_decref(void) {
   casadi_f7_decref();
 }
 
-/* hexocp_wt_plan_tick:(i0[258],i1[45],i2[40])->(o0[258],o1[18],o2) */
+/* hexocp_wt_plan_tick:(i0[258],i1[45],i2[54])->(o0[258],o1[18],o2) */
 static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_wt_plan_tick(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -279,7 +279,7 @@ void casadi_f8_incref(void) {
 void casadi_f8_decref(void) {
 }
 
-/* wt_plan:(memory[258],sensors[45],parameters[40])->(memory_planned[258],C_P[18],status) */
+/* wt_plan:(memory[258],sensors[45],parameters[54])->(memory_planned[258],C_P[18],status) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real **res1=res+3, *w0=w+1293, *w1=w+1551, w2, w5, *w6=w+1809, w7;
   const casadi_real **arg1=arg+3, *wr0, *wr3, *wr4;
@@ -369,9 +369,9 @@ void casadi_f1_decref(void) {
   casadi_f8_decref();
 }
 
-/* hexocp_wt_plan:(memory[258],sensors[45],parameters[40])->(memory_planned[258],C_P[18],status) */
+/* hexocp_wt_plan:(memory[258],sensors[45],parameters[54])->(memory_planned[258],C_P[18],status) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+3, *w3=w+1915, *w4=w+2173, w5;
+  casadi_real **res1=res+3, *w3=w+1929, *w4=w+2187, w5;
   const casadi_real **arg1=arg+3, *wr0, *wr1, *wr2;
   /* #0: @0 = input[0][0] */
   wr0 = arg[0] ? arg[0] : casadi_zeros;
@@ -473,7 +473,7 @@ CASADI_SYMBOL_EXPORT int hexocp_wt_plan_work(casadi_int *sz_arg, casadi_int* sz_
   if (sz_arg) *sz_arg = 38;
   if (sz_res) *sz_res = 41;
   if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 2191;
+  if (sz_w) *sz_w = 2205;
   return 0;
 }
 
@@ -481,7 +481,7 @@ CASADI_SYMBOL_EXPORT int hexocp_wt_plan_work_bytes(casadi_int *sz_arg, casadi_in
   if (sz_arg) *sz_arg = 38*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 41*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 2191*sizeof(casadi_real);
+  if (sz_w) *sz_w = 2205*sizeof(casadi_real);
   return 0;
 }
 

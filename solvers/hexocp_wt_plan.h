@@ -34,7 +34,7 @@ int hexocp_wt_plan_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int
 #define hexocp_wt_plan_SZ_ARG 38
 #define hexocp_wt_plan_SZ_RES 41
 #define hexocp_wt_plan_SZ_IW 0
-#define hexocp_wt_plan_SZ_W 2191
+#define hexocp_wt_plan_SZ_W 2205
 void hexocp_wt_plan_casadi_version(int* major, int* minor, int* patch);
 int hexocp_wt_plan_casadi_int_size(void);
 int hexocp_wt_plan_casadi_real_size(void);

@@ -100,7 +100,7 @@ CASADI_SYMBOL_EXPORT int hexocp_wt_step_max_num_threads(void) { return CASADI_MA
 
 static const casadi_int casadi_s0[3] = {258, 1, 1};
 static const casadi_int casadi_s1[3] = {45, 1, 1};
-static const casadi_int casadi_s2[3] = {40, 1, 1};
+static const casadi_int casadi_s2[3] = {54, 1, 1};
 static const casadi_int casadi_s3[3] = {18, 1, 1};
 static const casadi_int casadi_s4[3] = {1, 1, 1};
 
@@ -113,7 +113,7 @@ int hexocp_tick_memory_check(const casadi_real** arg, casadi_real** res, casadi_
 int hexocp_wt_plan(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 
 
-/* hexocp_wt_plan:(memory[258],sensors[45],parameters[40])->(memory_planned[258],C_P[18],status) */
+/* hexocp_wt_plan:(memory[258],sensors[45],parameters[54])->(memory_planned[258],C_P[18],status) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_wt_plan(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -151,7 +151,7 @@ void casadi_f3_incref(void) {
 void casadi_f3_decref(void) {
 }
 
-/* hexocp_tick_finish:(memory_planned[258],C_P[18],plan_status,memory[258],sensors[45],parameters[40])->(memory_next[258],J[18],status) */
+/* hexocp_tick_finish:(memory_planned[258],C_P[18],plan_status,memory[258],sensors[45],parameters[54])->(memory_next[258],J[18],status) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (hexocp_tick_finish(arg, res, iw, w, mem)) return 1;
   return 0;
@@ -170,9 +170,9 @@ void casadi_f4_incref(void) {
 void casadi_f4_decref(void) {
 }
 
-/* wt_step:(memory[258],sensors[45],parameters[40])->(memory_next[258],J[18],status) */
+/* wt_step:(memory[258],sensors[45],parameters[54])->(memory_next[258],J[18],status) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+3, *w0=w+2535, *w3=w+2793, *w4=w+3051, w5, *w6=w+3069, *w7=w+3327, w8;
+  casadi_real **res1=res+3, *w0=w+2563, *w3=w+2821, *w4=w+3079, w5, *w6=w+3097, *w7=w+3355, w8;
   const casadi_real **arg1=arg+3, *wr0, *wr1, *wr2;
   int flag, mid;
   /* #0: @0 = input[0][0] */
@@ -238,9 +238,9 @@ void casadi_f1_decref(void) {
   casadi_f4_decref();
 }
 
-/* hexocp_wt_step:(memory[258],sensors[45],parameters[40])->(memory_next[258],J_target[18],status) */
+/* hexocp_wt_step:(memory[258],sensors[45],parameters[54])->(memory_next[258],J_target[18],status) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+3, *w3=w+3432, *w4=w+3690, w5;
+  casadi_real **res1=res+3, *w3=w+3474, *w4=w+3732, w5;
   const casadi_real **arg1=arg+3, *wr0, *wr1, *wr2;
   /* #0: @0 = input[0][0] */
   wr0 = arg[0] ? arg[0] : casadi_zeros;
@@ -342,7 +342,7 @@ CASADI_SYMBOL_EXPORT int hexocp_wt_step_work(casadi_int *sz_arg, casadi_int* sz_
   if (sz_arg) *sz_arg = 47;
   if (sz_res) *sz_res = 50;
   if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 3708;
+  if (sz_w) *sz_w = 3750;
   return 0;
 }
 
@@ -350,7 +350,7 @@ CASADI_SYMBOL_EXPORT int hexocp_wt_step_work_bytes(casadi_int *sz_arg, casadi_in
   if (sz_arg) *sz_arg = 47*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 50*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 3708*sizeof(casadi_real);
+  if (sz_w) *sz_w = 3750*sizeof(casadi_real);
   return 0;
 }
 

@@ -34,7 +34,7 @@ int hexocp_wv_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int
 #define hexocp_wv_step_SZ_ARG 62
 #define hexocp_wv_step_SZ_RES 28
 #define hexocp_wv_step_SZ_IW 0
-#define hexocp_wv_step_SZ_W 8965
+#define hexocp_wv_step_SZ_W 9048
 void hexocp_wv_step_casadi_version(int* major, int* minor, int* patch);
 int hexocp_wv_step_casadi_int_size(void);
 int hexocp_wv_step_casadi_real_size(void);

@@ -9,7 +9,9 @@ import numpy as np
 
 def add_arguments(parser) -> None:
     parser.add_argument("--scheme", default="WT", help="WO, WF, WV, WT, WFV or WFT (default WT)")
-    parser.add_argument("--terrain", default="soft", help="flat, soft, slope or slope:DEG (default soft)")
+    parser.add_argument(
+        "--terrain", default="soft", help="flat, soft, slope, slope:DEG, soil:NAME or soil:NAME:DEG (default soft)"
+    )
     parser.add_argument("--preset", default="table2", help="walking preset (default table2)")
     parser.add_argument("--duration", type=float, default=60.0, help="simulated time [s] (default 60)")
     parser.add_argument("--seed", type=int, default=0, help="terrain and noise seed (default 0)")
@@ -28,10 +30,29 @@ def add_arguments(parser) -> None:
         default="auto",
         help="the tick: generated C, CasADi (with Python OSQP for WF, WFV, WFT), or C when it builds (default auto)",
     )
+    parser.add_argument(
+        "--variant",
+        choices=("paper", "hexocp"),
+        default="hexocp",
+        help="the method as published (paper) or with hexocp's rules (hexocp, the default)",
+    )
     parser.add_argument("--no-noise", action="store_true", help="noise-free sensors")
     parser.add_argument("--stand", action="store_true", help="stand still (step lengths zero)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--plot", default=None, help="write pitch/roll against time to this PNG")
+    parser.add_argument(
+        "--plot",
+        default=None,
+        help="write pitch/roll against time to this PNG; on soil or foam also FILE_sinkage.png, the "
+        "sinkage of each foot and the footprints left",
+    )
+    parser.add_argument(
+        "--video", default=None, metavar="FILE.mp4", help="record the run into this video (needs hexocp[video])"
+    )
+    parser.add_argument(
+        "--video-size", default=None, metavar="WxH", help="frame size of the video in pixels (default 1280x720)"
+    )
+    parser.add_argument("--video-forces", action="store_true", help="draw the foot forces as arrows in the video")
+    parser.add_argument("--video-shadows", action="store_true", help="shadows in the video (3x the drawing time)")
 
 
 def format_metrics(res) -> str:
@@ -43,7 +64,7 @@ def format_metrics(res) -> str:
         f"  roll:  max |TE| {m['roll.max_abs_te_deg']:.3f} deg, std {m['roll.std_deg']:.3f} deg\n"
         f"  fell {m['fell']}, joint-limit violations {m['joint_limit_violations']}, "
         f"min joint margin {100 * m['min_joint_margin']:.1f} % of range, controller error ticks "
-        f"{m['controller_error_ticks']}\n"
+        f"{m['controller_error_ticks']}, adjustment-cycle starts {m['cycle_starts']}\n"
         f"  real-time factor {m['real_time_factor']:.1f} ({m['wall_time_s']:.1f} s wall, controller included)"
     )
 
@@ -63,14 +84,52 @@ def run(args) -> int:
         attitude=args.attitude,
         implementation=args.implementation,
         walk=not args.stand,
+        variant=args.variant,
     )
-    res = run_sim(spec, record=bool(args.plot))
+    res = run_sim(spec, record=bool(args.plot), video=video_spec(args, args.video))
     if args.plot:
         from ..sim.plots import plot_attitudes
 
         plot_attitudes({spec.label(): res}, args.plot, title=f"{spec.label()} on {spec.terrain}")
+        if "sinkage" in res.traces:
+            from ..sim.plots import plot_sinkage, sinkage_path
+
+            tr = res.traces
+            title = f"{spec.label()} on {spec.terrain}, seed {spec.seed}: sinkage and footprints"
+            plot_sinkage(tr["time"], tr["sinkage"], tr["footprints"], sinkage_path(args.plot), title=title)
     if args.json:
-        print(json.dumps(res.as_dict(), default=lambda x: x.item() if isinstance(x, np.generic) else str(x)))
+        out = res.as_dict()
+        if "footprints" in res.traces:
+            out["footprints"] = int(len(res.traces["footprints"]["foot"]))
+            out["max_sinkage_mm"] = float(1000 * np.max(res.traces["sinkage"], initial=0.0))
+        print(json.dumps(out, default=lambda x: x.item() if isinstance(x, np.generic) else str(x)))
     else:
         print(format_metrics(res))
+        if "video_path" in res.metrics:
+            print(format_video(res.metrics))
     return 0
+
+
+def video_spec(args, path):
+    """The VideoSpec of ``--video PATH`` and its ``--video-*`` options (None without a path).
+
+    Raises:
+        InvalidInputError: a bad size or file name, or a ``--video-*`` option without ``--video``.
+    """
+    from ..exceptions import InvalidInputError
+    from ..sim.video import DEFAULT_SIZE, VideoSpec, parse_size
+
+    if path is None:
+        if args.video_size is not None or args.video_forces or args.video_shadows:
+            raise InvalidInputError("--video-size, --video-forces and --video-shadows need --video")
+        return None
+    width, height = parse_size(args.video_size) if args.video_size is not None else DEFAULT_SIZE
+    return VideoSpec(str(path), width=width, height=height, forces=args.video_forces, shadows=args.video_shadows)
+
+
+def format_video(m) -> str:
+    return (
+        f"  video {m['video_path']}: {m['video_frames']} frames, {m['video_wall_s']:.1f} s wall "
+        f"({m['video_render_ms_per_frame']:.0f} ms rendering + "
+        f"{m['video_encode_ms_per_frame']:.0f} ms encoding per frame)"
+    )

@@ -116,6 +116,11 @@ max |TE|, std). With 1-3: WFT 0.264 / 0.066 / 0.621 / 0.136 deg, WT 0.271 / 0.06
 0.161, and WFT with the whole error 1.043 / 0.250 / 1.639 / 0.388 (``hexocp experiment table4``,
 5 seeds x 60 s; no falls, no joint-limit hits).
 
+**WFT in the ``paper`` variant.** The three WFT rules above are hexocp's, so each is a parameter:
+``wft_internal_only`` (1: rule 1; 0: the impedance on the whole error), ``contact_force`` (0: no
+contact search) and ``wft_fold`` (1: rule 3; 0: the corrections are springs that relax back to the
+plan, as in WF). The ``paper`` variant switches all three off: WT plus WF as the paper composes them.
+
 **WV (virtual model, ref. [29]).** :func:`hexocp.control.virtual_model.virtual_model_expr` uses the
 attitude error ``tau_dir - tau`` (pitch and roll, from ``parameters.tau_dir`` and the IMU), the
 rates ``0 - vtau``, and the body height error ``H - H_meas``. The height ``H_meas`` is the distance
@@ -125,14 +130,16 @@ height term is off when the plane is degenerate, or when ``SchemeSpec.regulate_h
 The lever arms are the measured feet in C. The correction ``dC_P_V`` is vertical in C, on the
 support legs only.
 
-**Gains** (the documented defaults of the building blocks, :class:`SchemeSpec`):
+**Gains** (run-time parameters, :data:`hexocp.model.layout.GAIN_FIELDS`, whose defaults are the
+documented defaults of the building blocks; :func:`scheme_gains`):
 
 * force QP (:class:`hexocp.control.force.ForceQPSpec`): mu = 0.5, f_min = 100 N, f_max = 20 kN,
   w_n = w_t = 1, regularisation 1e-3; no acceleration or moment demand;
 * impedance (:class:`hexocp.control.impedance.ImpedanceSpec`): K = 1e5 N/m, D = 2e4 N s/m, M = 0 on every
   axis, saturation 0.05 m;
-* contact search (WFT, :class:`hexocp.control.impedance.ContactSearchSpec`): contact force 500 N, speed
-  0.1 m/s, stroke 0.05 m (the criteria are in ``hexocp.control.impedance``);
+* contact search (WFT): contact force 500 N, speed 0.1 m/s, stroke 0.05 m, the ``hexocp`` values of
+  the parameters ``contact_force`` (0 = off), ``contact_search_speed`` and ``contact_search_stroke``
+  (the criteria are in ``hexocp.control.impedance``);
 * virtual model (:meth:`hexocp.control.virtual_model.VirtualModelSpec.from_inertia`): f_n = 3 Hz,
   zeta = 1 on the URDF inertia, k_leg = 5e5 N/m, saturation 0.05 m.
 
@@ -159,6 +166,7 @@ from ..exceptions import InvalidInputError
 from ..model import kinematics
 from ..model.layout import GAIN_FIELDS, PARAMETERS, SENSORS, Field, VectorLayout
 from ..model.rotations import rot_zyx
+from ..presets import parameter_vector, variant_of
 from ..stage2 import gait, terrain
 from ..stage2.gait import GaitSpec
 from .controller import (
@@ -172,7 +180,7 @@ from .controller import (
     step_functions,
 )
 from .force import FORCE_QP_MEMORY, FORCE_QP_PARAMS, ForceQP, ForceQPSpec, ForceSolverSettings, ForceStatus
-from .impedance import IMPEDANCE_STATE, ContactSearchSpec, ImpedanceSpec, contact_search_step_expr, impedance_step_expr
+from .impedance import IMPEDANCE_STATE, ImpedanceSpec, contact_search_step_expr, impedance_step_expr
 from .virtual_model import VirtualModelSpec, axis_gains_expr, axis_inertia, virtual_model_expr
 
 N_LEGS = 6
@@ -328,10 +336,10 @@ class SchemeSpec:
 
 @dataclass(frozen=True)
 class SchemeGains:
-    """The gains of the corrected schemes in one PARAMETERS vector, as the building blocks' specs."""
+    """The gains of the corrected schemes in one PARAMETERS vector, as the building blocks' specs
+    (the contact search of WFT is a rule: the parameters ``contact_force``, ...)."""
 
     impedance: ImpedanceSpec
-    contact_search: ContactSearchSpec
     virtual_model: VirtualModelSpec
     force_qp: ForceQPSpec
 
@@ -343,11 +351,10 @@ def scheme_gains(robot, parameters) -> SchemeGains:
         InvalidInputError: a gain outside its range (the message names it); the tick would use
             the default gains and flag PARAM_INVALID instead.
     """
-    p = PARAMETERS.unpack(_parameter_vector(parameters))
+    p = PARAMETERS.unpack(parameter_vector(parameters))
     one = {k: float(v[0]) for k, v in p.items() if v.size == 1}
     return SchemeGains(
         impedance=ImpedanceSpec(p["imp_stiffness"], p["imp_damping"], p["imp_mass"], one["imp_max_correction"]),
-        contact_search=ContactSearchSpec(one["search_contact_force"], one["search_speed"], one["search_max_extension"]),
         virtual_model=VirtualModelSpec.from_inertia(
             robot,
             p["vm_frequency"],
@@ -375,8 +382,7 @@ def gains_ok_expr(par):
         K, D, M = g["imp_stiffness"][k], g["imp_damping"][k], g["imp_mass"][k]
         tests += [K >= 0, D >= 0, M >= 0, ca.logic_or(M > 0, D > 0)]
         tests += [g["vm_frequency"][k] > 0, g["vm_damping_ratio"][k] >= 0]
-    tests += [g["imp_max_correction"] > 0, g["search_contact_force"] > 0, g["search_speed"] > 0]
-    tests += [g["search_max_extension"] > 0, g["vm_leg_stiffness"] > 0, g["vm_max_correction"] > 0]
+    tests += [g["imp_max_correction"] > 0, g["vm_leg_stiffness"] > 0, g["vm_max_correction"] > 0]
     tests += [g["vm_distribution_eps"] >= 0, g["qp_mu"] >= 0, g["qp_mu"] <= 2, g["qp_f_min"] >= 0]
     tests += [g["qp_f_max"] > 0, g["qp_f_min"] <= g["qp_f_max"], g["qp_w_normal"] > 0, g["qp_w_tangential"] > 0]
     tests += [g["qp_regularisation"] >= 0]
@@ -444,14 +450,16 @@ class _CorrectedTick:
     def gains_expr(self, par):
         """The gains of the parameters (the defaults where a parameter is not finite or a gain is out
         of range, :func:`gains_ok_expr`), as the blocks' parameter vectors: ``{"impedance",
-        "search", "virtual_model", "force_qp"}`` and ``"bad"`` (1 for a gain out of range)."""
+        "virtual_model", "force_qp"}`` and ``"bad"`` (1 for a gain out of range)."""
         par_s, _ = _sanitised_params(par)
         ok = gains_ok_expr(par_s)
-        g = {f.name: ca.if_else(ok, PARAMETERS.get(par_s, f.name), ca.DM(f.default)) for f in GAIN_FIELDS}
+        g = {
+            f.name: ca.if_else(ok, PARAMETERS.get(par_s, f.name), ca.DM(np.full(f.size, f.default)))
+            for f in GAIN_FIELDS
+        }
         vm = axis_gains_expr(self.axis_inertia, g["vm_frequency"], g["vm_damping_ratio"])
         return {
             "impedance": ca.vertcat(g["imp_stiffness"], g["imp_damping"], g["imp_mass"], g["imp_max_correction"]),
-            "search": ca.vertcat(g["search_contact_force"], g["search_speed"], g["search_max_extension"]),
             "virtual_model": ca.vertcat(vm, g["vm_leg_stiffness"], g["vm_max_correction"], g["vm_distribution_eps"]),
             "force_qp": ca.vertcat(
                 self.robot.total_mass,
@@ -477,6 +485,12 @@ class _CorrectedTick:
         sens_ok = kinematics.is_finite(ca.vertcat(*[SENSORS.get(sens, n) for n in ("tau", "vtau", "atau", "J")]))
         return ca.logic_and(ca.logic_and(started, sens_ok), ca.logic_or(changed, elapsed))
 
+    def fold_expr(self, mem, sens, par):
+        """WFT: True when this tick folds the corrections into the plan (a cycle start, with the
+        parameter ``wft_fold`` on)."""
+        par_s, _ = _sanitised_params(par)
+        return ca.logic_and(PARAMETERS.get(par_s, "wft_fold") > 0.5, self.cycle_start_expr(mem, sens, par))
+
     def substitute_expr(self, mem, extra, sens, par):
         """MEMORY for ``plan``: ``J_cmd`` from ``J_out`` for the legs that swing at this tick, and for
         every leg at a WFT cycle start (module docstring)."""
@@ -486,7 +500,7 @@ class _CorrectedTick:
         J_cmd, J_out = MEMORY.get(mem, "J_cmd"), SCHEME_MEMORY.get(extra, "J_out")
         use_out = [g["support"][i] < 0.5 for i in range(N_LEGS)]
         if self.spec.wt_force_correction:
-            start = self.cycle_start_expr(mem, sens, par)
+            start = self.fold_expr(mem, sens, par)
             use_out = [ca.logic_or(u, start) for u in use_out]
         rows = [ca.if_else(use_out[i], J_out[3 * i : 3 * i + 3], J_cmd[3 * i : 3 * i + 3]) for i in range(N_LEGS)]
         return _replace(mem, MEMORY, "J_cmd", ca.vertcat(*rows))
@@ -566,7 +580,8 @@ class _CorrectedTick:
             use = ca.if_else(qp_ok > 0.5, 1, 0) * s18 * ca.vertcat(*[ca.if_else(fin[k], 1, 0) for k in range(N_FOOT)])
             err, state, search = use * (F_des - F_safe), extra[_IMP], SCHEME_MEMORY.get(extra, "contact_search")
             if spec.wt_force_correction:  # WFT: internal forces only; restart from the folded plan at a cycle start
-                err = self._internal_part(err, feet_C, s18)
+                internal = PARAMETERS.get(par_s, "wft_internal_only") > 0.5
+                err = ca.if_else(internal, self._internal_part(err, feet_C, s18), err)
                 state = ca.if_else(cycle_start, ca.DM.zeros(IMPEDANCE_STATE.size), state)
                 search = ca.if_else(cycle_start, ca.DM.zeros(N_LEGS), search)
             state_new, _, _ = impedance_step_expr(state, err, dt, gains["impedance"])
@@ -574,7 +589,13 @@ class _CorrectedTick:
             dC_F = state_new[:N_FOOT]
             if spec.wt_force_correction:
                 F_n = ca.vertcat(*[ca.if_else(fin[3 * i + 2], F_meas[3 * i + 2], ca.inf) for i in range(N_LEGS)])
-                search = contact_search_step_expr(search, F_n, sup, dt, gains["search"])
+                search_params = ca.vertcat(
+                    *[
+                        PARAMETERS.get(par_s, n)
+                        for n in ("contact_force", "contact_search_speed", "contact_search_stroke")
+                    ]
+                )
+                search = contact_search_step_expr(search, F_n, sup, dt, search_params)
                 dC_F = dC_F + ca.vertcat(*[ca.vertcat(0, 0, search[i]) for i in range(N_LEGS)])
             else:
                 search = ca.DM.zeros(N_LEGS)
@@ -697,7 +718,7 @@ class _CorrectedTick:
     def _post(self, mem, extra, sens, par, mp, C_P, st, geo, qp_out):
         g = {f.name: GEOMETRY.get(geo, f.name) for f in GEOMETRY.fields}
         forces, qp_ok, qp_mem = QP_OUT.get(qp_out, "forces"), QP_OUT.get(qp_out, "ok"), QP_OUT.get(qp_out, "memory")
-        start = self.cycle_start_expr(mem, sens, par) if self.spec.wt_force_correction else 0
+        start = self.fold_expr(mem, sens, par) if self.spec.wt_force_correction else 0
         dC_F, dC_V, state_new, search, F_des, bits = self.corrections_expr(
             mp, sens, par, extra, g["feet_C"], g["R"], g["height"], g["plane_ok"], forces, qp_ok, start, st
         )
@@ -784,7 +805,7 @@ class _CorrectedTick:
     def _corrections_packed(self, mem, extra, sens, par, mp, C_P, st, geo, qp_out):
         g = {f.name: GEOMETRY.get(geo, f.name) for f in GEOMETRY.fields}
         forces, qp_ok = QP_OUT.get(qp_out, "forces"), QP_OUT.get(qp_out, "ok")
-        start = self.cycle_start_expr(mem, sens, par) if self.spec.wt_force_correction else 0
+        start = self.fold_expr(mem, sens, par) if self.spec.wt_force_correction else 0
         dC_F, dC_V, state_new, search, F_des, bits = self.corrections_expr(
             mp, sens, par, extra, g["feet_C"], g["R"], g["height"], g["plane_ok"], forces, qp_ok, start, st
         )
@@ -976,13 +997,6 @@ def _np(dm) -> np.ndarray:
     return np.array(dm.nonzeros(), dtype=float)
 
 
-def _parameter_vector(parameters) -> np.ndarray:
-    vec = np.asarray(parameters.vector() if hasattr(parameters, "vector") else parameters, dtype=float).reshape(-1)
-    if vec.size != PARAMETERS.size:
-        raise InvalidInputError(f"parameters must have {PARAMETERS.size} values (layout.PARAMETERS), got {vec.size}")
-    return vec
-
-
 class CorrectedController:
     """A WF, WV, WFV or WFT controller: the base plan plus the corrections, with its memory.
 
@@ -1002,9 +1016,10 @@ class CorrectedController:
             (``hexocp.embedded.load().hexocp_wf_step``); the CasADi halves around Python OSQP by
             default. With it, :attr:`force_status` is None (the C reports the QP through the
             status bits only).
+        variant: ``"paper"`` or ``"hexocp"`` (:func:`hexocp.presets.parameter_vector`).
     """
 
-    def __init__(self, robot, parameters, spec: SchemeSpec, step_impl=None, tick=None):
+    def __init__(self, robot, parameters, spec: SchemeSpec, step_impl=None, tick=None, variant: str | None = None):
         if not isinstance(spec, SchemeSpec):
             raise InvalidInputError(f"spec must be a SchemeSpec, got {type(spec).__name__}")
         if not spec.corrected:
@@ -1012,7 +1027,8 @@ class CorrectedController:
         self.robot = robot
         self.spec = spec
         self.scheme = self.spec.name
-        self.parameters = _parameter_vector(parameters)
+        self.parameters = parameter_vector(parameters, variant)
+        self.variant = variant_of(self.parameters)
         self.gains = scheme_gains(robot, self.parameters)  # raises for a gain out of range
         self._tick_impl = tick
         if tick is not None:  # the whole tick is given (e.g. the generated C): no CasADi halves to build
@@ -1135,7 +1151,15 @@ class CorrectedController:
         }
 
 
-def make_controller(robot, parameters, scheme: str, spec: SchemeSpec | None = None, step_impl=None, tick=None):
+def make_controller(
+    robot,
+    parameters,
+    scheme: str,
+    spec: SchemeSpec | None = None,
+    step_impl=None,
+    tick=None,
+    variant: str | None = None,
+):
     """The controller of one of the paper's :data:`SCHEMES`.
 
     Args:
@@ -1147,6 +1171,8 @@ def make_controller(robot, parameters, scheme: str, spec: SchemeSpec | None = No
         step_impl: WO / WT: the step Function for :class:`~hexocp.control.controller.Controller`; the other
             schemes: an object with ``plan`` and ``finish`` Functions (:class:`CorrectedController`).
         tick: the other schemes: a whole-tick implementation (:class:`CorrectedController`, ``tick``).
+        variant: ``"paper"`` (the method as published) or ``"hexocp"``; None: the rule values of a
+            whole PARAMETERS vector, else ``"hexocp"`` (:func:`hexocp.presets.parameter_vector`).
 
     Returns:
         :class:`hexocp.control.controller.Controller` for WO and WT, :class:`CorrectedController` otherwise.
@@ -1163,8 +1189,8 @@ def make_controller(robot, parameters, scheme: str, spec: SchemeSpec | None = No
         raise InvalidInputError(f"spec is for scheme {spec.name!r}, not {scheme!r}")
     if not spec.corrected:
         step = step_impl if step_impl is not None else step_functions(robot, spec.base, spec.gait).step
-        return Controller(robot, parameters, spec.base, step=step)
-    return CorrectedController(robot, parameters, spec, step_impl, tick)
+        return Controller(robot, parameters, spec.base, step=step, variant=variant)
+    return CorrectedController(robot, parameters, spec, step_impl, tick, variant=variant)
 
 
 def status_names(status: int) -> list[str]:

@@ -6,8 +6,11 @@ them: a field added to SENSORS or PARAMETERS appears in the structs, their packi
 
 * ``hexocp_sensors_t`` and ``hexocp_parameters_t``: one named member per field, with its unit;
   ``hexocp_sensors_pack`` / ``hexocp_parameters_pack`` write the flat vectors of the ticks.
-* ``hexocp_parameters_<preset>(p)``: the walking presets of ``robot_description/presets.toml`` and
-  the default gains; ``hexocp_parameters_default_gains(p)`` sets the gains only.
+* ``hexocp_parameters_<preset>(p)``: the walking presets of ``robot_description/presets.toml``,
+  the rules of the default variant (``hexocp``) and the default gains (and a preset's own gains);
+  ``hexocp_parameters_variant_<variant>(p)`` sets the rules only, to a variant of
+  ``robot_description/variants.toml`` (``paper``: the method as published; ``hexocp``), and
+  ``hexocp_parameters_default_gains(p)`` the gains only.
 * ``hexocp_controller_t``: the scheme, the parameters, the memory, the work vectors of the largest
   tick and the controller's own OSQP workspace. Static storage, no heap, no global: two
   controllers share nothing.
@@ -85,8 +88,9 @@ def _unpack(layout, src: str, dst: str) -> str:
 def _set_fields(layout, values: dict, dst: str) -> str:
     lines = []
     for name, v in values.items():
-        v = np.atleast_1d(np.asarray(v, dtype=float)).reshape(-1)
-        if layout.slice(name).stop - layout.slice(name).start == 1:
+        size = layout.slice(name).stop - layout.slice(name).start
+        v = np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (size,))
+        if size == 1:
             lines.append(f"  {dst}->{name} = {_number(v[0])};")
         else:
             lines += [f"  {dst}->{name}[{i}] = {_number(x)};" for i, x in enumerate(v)]
@@ -115,8 +119,8 @@ def controller_files(robot, names) -> dict[str, str]:
     """``{file: text}`` of ``hexocp_controller.h`` and ``.c``; ``names`` are the generated functions."""
     from ..control.controller import MEMORY
     from ..control.schemes import SCHEME_MEMORY, SCHEME_TICK_MEMORY
-    from ..model.layout import PARAMETERS, SENSORS
-    from ..presets import _FIELDS, load_preset, preset_names
+    from ..model.layout import GAIN_FIELDS, PARAMETERS, SENSORS
+    from ..presets import _FIELDS, DEFAULT_VARIANT, VARIANTS, load_preset, load_variant, preset_names
 
     schemes = [(s, t) for s, t in SCHEMES if t in names]
     missing = [t for _, t in SCHEMES if t not in names]
@@ -133,11 +137,23 @@ def controller_files(robot, names) -> dict[str, str]:
         presets.append(
             f"""void hexocp_parameters_{p}(hexocp_parameters_t* p) {{
   if (!p) return;
+  hexocp_parameters_variant_{DEFAULT_VARIANT}(p);
   hexocp_parameters_default_gains(p);
 {_set_fields(PARAMETERS, {**values, **dict(wp.gains)}, "p")}
 }}"""
         )
-    gain_defaults = {f.name: f.default for f in PARAMETERS.fields if f.default is not None}
+    gain_defaults = {f.name: f.default for f in GAIN_FIELDS}
+    variants = [
+        f"""void hexocp_parameters_variant_{v}(hexocp_parameters_t* p) {{
+  if (!p) return;
+{_set_fields(PARAMETERS, load_variant(v), "p")}
+}}"""
+        for v in VARIANTS
+    ]
+    variant_decls = "\n".join(
+        f"void hexocp_parameters_variant_{v}(hexocp_parameters_t* p); /* the rules of variant {v} (variants.toml) */"
+        for v in VARIANTS
+    )
     max_macro = "0"
     for t in [*(t for _, t in schemes), "hexocp_initial_memory"]:
         max_macro = f"HX_API_MAX({t}_SZ_{{w}}, {max_macro})"
@@ -145,7 +161,8 @@ def controller_files(robot, names) -> dict[str, str]:
     bit_defines = "\n".join(f"#define HEXOCP_STATUS_{n} {v} /* {kind} */" for n, v, kind in bits)
     bit_table = ",\n".join(f'  {{{v}, "{n}"}}' for n, v, _ in bits)
     preset_decls = "\n".join(
-        f"void hexocp_parameters_{p}(hexocp_parameters_t* p); /* preset {p} of presets.toml, default gains */"
+        f"void hexocp_parameters_{p}(hexocp_parameters_t* p); "
+        f"/* preset {p} of presets.toml, variant {DEFAULT_VARIANT}, default gains */"
         for p in preset_names()
     )
     dispatch = []
@@ -216,7 +233,8 @@ typedef struct {{
 {_members(SENSORS)}
 }} hexocp_sensors_t;
 
-/* the walking parameters and the gains of the corrected schemes (hexocp.model.layout.PARAMETERS) */
+/* the walking parameters, the rules that the paper does not state (their values per variant:
+   hexocp_parameters_variant_*), and the gains of the corrected schemes (hexocp.model.layout.PARAMETERS) */
 typedef struct {{
 {_members(PARAMETERS)}
 }} hexocp_parameters_t;
@@ -251,7 +269,8 @@ void hexocp_sensors_pack(const hexocp_sensors_t* s, double out[HEXOCP_N_SENSORS]
 void hexocp_sensors_unpack(const double v[HEXOCP_N_SENSORS], hexocp_sensors_t* s);
 void hexocp_parameters_pack(const hexocp_parameters_t* p, double out[HEXOCP_N_PARAMETERS]);
 void hexocp_parameters_unpack(const double v[HEXOCP_N_PARAMETERS], hexocp_parameters_t* p);
-void hexocp_parameters_default_gains(hexocp_parameters_t* p);
+void hexocp_parameters_default_gains(hexocp_parameters_t* p); /* the gains only: their defaults */
+{variant_decls}
 {preset_decls}
 
 /* The memory size of a scheme's tick (0 for an unknown scheme). */
@@ -313,6 +332,8 @@ void hexocp_parameters_default_gains(hexocp_parameters_t* p) {{
   if (!p) return;
 {_set_fields(PARAMETERS, gain_defaults, "p")}
 }}
+
+{chr(10).join(variants)}
 
 {chr(10).join(presets)}
 

@@ -431,12 +431,29 @@ def _step_sensors(tau, J, rng=None):
     )
 
 
+def _vary_rules(par, rng):
+    """``par`` with the rules of a variant: a third of the time ``hexocp`` (as given), a third
+    ``paper``, a third each rule from one of the two at random (:data:`hexocp.presets.VARIANTS`)."""
+    from ..model.layout import PARAMETERS, RULE_FIELDS
+    from ..presets import load_variant
+
+    u = rng.uniform()
+    if u < 1 / 3:
+        return par
+    par, variants = par.copy(), [load_variant(v) for v in ("paper", "hexocp")]
+    for f in RULE_FIELDS:
+        par[PARAMETERS.slice(f.name)] = variants[0 if u < 2 / 3 else int(rng.integers(2))][f.name]
+    return par
+
+
 def _sample_step(scheme, preset, robot, rng):
-    """A memory of the trace; half the time its own sensors, else random sensors, T_r and tau_dir."""
+    """A memory of the trace; half the time its own sensors, else random sensors, T_r and tau_dir;
+    the rules of either variant, or a mix (:func:`_vary_rules`)."""
     from ..model.layout import PARAMETERS
 
     mems, joints, par = _step_trace(robot, scheme, preset)
     k = int(rng.integers(len(mems)))
+    par = _vary_rules(par, rng)
     if rng.uniform() < 0.5:
         return (mems[k], _step_sensors(np.zeros(3), joints[k]), par)
     par = par.copy()
@@ -472,7 +489,9 @@ def step_spec(scheme: str = "WT", preset: str = "table2", attitude_mode: str = "
         (
             Port("memory", MEMORY.size, "SI (see fields)", "controller memory of the last tick", layout=MEMORY),
             Port("sensors", SENSORS.size, "SI (see fields)", "IMU, joints, foot forces", layout=SENSORS),
-            Port("parameters", PARAMETERS.size, "SI (see fields)", "walking parameters", layout=PARAMETERS),
+            Port(
+                "parameters", PARAMETERS.size, "SI (see fields)", "walking parameters, rules, gains", layout=PARAMETERS
+            ),
         ),
         (
             Port("memory_next", MEMORY.size, "SI (see fields)", "memory for the next tick", layout=MEMORY),
@@ -707,13 +726,13 @@ def _scheme_sensors(robot, memory, J, rng):
 
 def _sample_scheme_step(scheme, preset, robot, rng):
     """A base memory of the base scheme's trace, a plausible extra memory, sensors with foot forces;
-    half the time random T_r and tau_dir."""
+    half the time random T_r and tau_dir; the rules of either variant, or a mix (:func:`_vary_rules`)."""
     from ..model.layout import PARAMETERS
 
     mems, joints, par = _step_trace(robot, _scheme_base(scheme), preset)
     k = int(rng.integers(len(mems)))
     memory = np.concatenate([mems[k], _extra_like(robot, mems[k], rng)])
-    par = par.copy()
+    par = _vary_rules(par, rng).copy()
     if rng.uniform() < 0.5:
         par[PARAMETERS.slice("T_r")] = rng.uniform(0.05, 3.0)
         par[PARAMETERS.slice("tau_dir")] = rng.uniform(-0.1, 0.1, 3)
@@ -786,7 +805,9 @@ def scheme_step_spec(scheme: str, preset: str = "table2") -> FunctionSpec:
         (
             Port("memory", SCHEME_TICK_MEMORY.size, "SI (see fields)", mem, layout=SCHEME_TICK_MEMORY),
             Port("sensors", SENSORS.size, "SI (see fields)", "IMU, joints, foot forces", layout=SENSORS),
-            Port("parameters", PARAMETERS.size, "SI (see fields)", "walking parameters", layout=PARAMETERS),
+            Port(
+                "parameters", PARAMETERS.size, "SI (see fields)", "walking parameters, rules, gains", layout=PARAMETERS
+            ),
         ),
         (
             Port(

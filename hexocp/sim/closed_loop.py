@@ -22,6 +22,8 @@ import numpy as np
 
 from ..control.controller import MEMORY, check_attitude_mode
 from ..exceptions import InvalidInputError
+from ..model.layout import PARAMETERS, RULE_FIELDS
+from ..presets import check_variant
 
 #: Schemes of the paper (ERRATA.md, "Names of the control schemes").
 SCHEMES = ("WO", "WF", "WV", "WT", "WFV", "WFT")
@@ -38,7 +40,7 @@ class RunSpec:
 
     Attributes:
         scheme: one of :data:`SCHEMES`.
-        terrain: ``flat``, ``soft``, ``slope`` or ``slope:DEG`` (``hexocp.sim.terrain``).
+        terrain: ``flat``, ``soft``, ``slope``, ``slope:DEG`` or ``soil:NAME[:DEG]`` (``hexocp.sim.terrain``).
         preset: walking preset name (``robot_description/presets.toml``).
         duration: simulated time [s].
         seed: terrain and sensor-noise seed.
@@ -52,6 +54,10 @@ class RunSpec:
         settle_time: metrics start here [s].
         tau_dir_deg: desired attitude [yaw, pitch, roll] [deg] overriding the preset's, or None;
             the tracking errors are measured from it.
+        variant: ``"hexocp"`` (default) or ``"paper"`` (the method as published,
+            :data:`hexocp.presets.VARIANTS`): the rule values of the tick's parameters.
+        rules: rule parameters overriding the variant's, ``((name, value), ...)`` with names of
+            :data:`hexocp.model.layout.RULE_FIELDS` (the ablation's rows), or None.
     """
 
     scheme: str = "WT"
@@ -66,6 +72,8 @@ class RunSpec:
     walk: bool = True
     settle_time: float = SETTLE_TIME
     tau_dir_deg: tuple[float, float, float] | None = None
+    variant: str = "hexocp"
+    rules: tuple[tuple[str, float], ...] | None = None
 
     def __post_init__(self):
         if self.scheme not in SCHEMES:
@@ -79,12 +87,21 @@ class RunSpec:
         ):
             raise InvalidInputError(f"tau_dir_deg = {self.tau_dir_deg} must be 3 finite angles within +-90 deg")
         check_attitude_mode(self.scheme, self.attitude)
+        check_variant(self.variant)
+        if self.rules is not None:
+            names = {f.name for f in RULE_FIELDS}
+            rules = tuple((str(k), float(v)) for k, v in (dict(self.rules).items()))
+            unknown = sorted(k for k, _ in rules if k not in names)
+            if unknown:
+                raise InvalidInputError(f"rules {unknown} are not rule parameters; known: {sorted(names)}")
+            object.__setattr__(self, "rules", rules)
 
     def label(self) -> str:
         extra = f" T_r={self.T_r:g}s" if self.T_r is not None else ""
         stage1 = " ocp" if self.attitude == "ocp" else ""
         goal = "" if self.tau_dir_deg is None else " goal=" + ",".join(f"{v:g}" for v in self.tau_dir_deg)
-        return f"{self.scheme}{stage1}{extra}{goal}"
+        rules = "" if not self.rules else " " + ",".join(f"{k}={v:g}" for k, v in self.rules)
+        return f"{self.scheme} ({self.variant}){stage1}{extra}{goal}{rules}"
 
 
 @dataclass
@@ -105,6 +122,8 @@ class RunResult:
         out["duration_s"] = self.spec.duration
         out["T_r"] = self.spec.T_r
         out["attitude"] = self.spec.attitude
+        out["variant"] = self.spec.variant
+        out["rules"] = dict(self.spec.rules) if self.spec.rules else {}
         out["implementation"] = self.implementation
         return out
 
@@ -121,6 +140,15 @@ def _parameters(spec: RunSpec):
     if spec.tau_dir_deg is not None:
         changes["tau_dir"] = tuple(float(np.radians(v)) for v in spec.tau_dir_deg)
     return replace(params, **changes) if changes else params
+
+
+def parameter_vector(spec: RunSpec) -> np.ndarray:
+    """The PARAMETERS vector of ``spec``: its preset (with T_r, walk and tau_dir applied), its
+    variant's rule values, and its ``rules`` overrides."""
+    vec = _parameters(spec).vector(spec.variant)
+    for name, value in spec.rules or ():
+        vec[PARAMETERS.slice(name)] = value
+    return vec
 
 
 _LIBRARY = {}
@@ -143,7 +171,7 @@ def make_controller(robot, spec: RunSpec):
     from ..control.controller import Controller
     from ..exceptions import CodegenError
 
-    params = _parameters(spec)
+    params = parameter_vector(spec)
     from ..control.schemes import make_controller as make_scheme
 
     base = spec.scheme in ("WO", "WT")
@@ -161,11 +189,20 @@ def make_controller(robot, spec: RunSpec):
     return make_scheme(robot, params, spec.scheme), "casadi"
 
 
-def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
+def run(spec: RunSpec, robot=None, record: bool = False, video=None, decorations=()) -> RunResult:
     """Run one closed-loop simulation and return its metrics (and traces if ``record``).
 
     Traces (``record=True``): time [s], true pitch and roll [rad], the commanded foot of leg 1 in C
-    [m] (FK of the joint targets: Fig. 16), and the controller status per tick.
+    [m] (FK of the joint targets: Fig. 16), the controller status per tick, and the cycle starts;
+    on a deformable ground also ``sinkage`` (N, 6) [m] and ``footprints``
+    (:meth:`Simulation.footprints`). The metrics count the adjustment-cycle starts
+    (``cycle_starts``: ticks whose memory has ``t_r = 0``, the first tick included).
+
+    Video (``video``, a :class:`hexocp.sim.video.VideoSpec`): the run is recorded into
+    ``video.path`` by a :class:`hexocp.sim.video.VideoRecorder` with the extra ``decorations``
+    (callables ``(scene, sim)``), and the metrics gain ``video_wall_s``, ``video_frames`` and the
+    cost per frame. Recording only reads the simulation, so every other metric is the same, bit
+    for bit, as without it; its wall time is left out of ``wall_time_s`` and ``real_time_factor``.
     """
     from ..control.controller import ERROR_BITS
     from ..model.robot import load_robot
@@ -180,25 +217,39 @@ def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
     J_log = np.empty((n, 18)) if record else None
     statuses = np.empty(n, dtype=np.int64) if record else None
     ocp_log = [] if spec.attitude == "ocp" else None
+    starts = np.zeros(n, dtype=bool) if record else None
+    cycle_starts = 0
     y = sim.sensors()
+    recorder = _recorder(sim, spec, video, decorations)
+    next_frame = recorder.next_tick if recorder is not None else -1
     start = time.perf_counter()
     ticks = 0
-    for k in range(n):
-        J = ctl.step(y)
-        st = ctl.status
-        if st:
-            status_counts[st] = status_counts.get(st, 0) + 1
-        if ocp_log is not None and ctl.memory[_T_R] == 0.0:  # a cycle start: the OCP was solved
-            ocp_log.append((int(ctl.memory[_OCP_STATUS]), int(ctl.memory[_OCP_ITERATIONS])))
-        if record:
-            J_log[k] = np.ravel(J)
-            statuses[k] = st
-        sim.step(J)
-        y = sim.sensors()
-        ticks += 1
-        if sim.fell:
-            break
-    wall = time.perf_counter() - start
+    try:
+        for k in range(n):
+            if k == next_frame:  # the state after k ticks
+                recorder.capture(sim)
+                next_frame = recorder.next_tick
+            J = ctl.step(y)
+            st = ctl.status
+            if st:
+                status_counts[st] = status_counts.get(st, 0) + 1
+            started = ctl.memory[_T_R] == 0.0  # a cycle start (t_r = -dt + dt)
+            cycle_starts += bool(started)
+            if ocp_log is not None and started:  # a cycle start: the OCP was solved
+                ocp_log.append((int(ctl.memory[_OCP_STATUS]), int(ctl.memory[_OCP_ITERATIONS])))
+            if record:
+                J_log[k] = np.ravel(J)
+                statuses[k] = st
+                starts[k] = started
+            sim.step(J)
+            y = sim.sensors()
+            ticks += 1
+            if sim.fell:
+                break
+        wall = time.perf_counter() - start - (recorder.wall_time if recorder is not None else 0.0)
+    finally:
+        if recorder is not None:
+            recorder.close()
     tau_dir = np.asarray(params.tau_dir)
     metrics = sim.summary(pitch_reference=tau_dir[1], roll_reference=tau_dir[2], settle_time=spec.settle_time)
     metrics["real_time_factor"] = ticks * params.dt / wall
@@ -207,8 +258,11 @@ def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
     metrics["target_limit_violations"] = int(sim.target_limit_violations)
     metrics["controller_error_ticks"] = int(sum(v for s, v in status_counts.items() if s & ERROR_BITS))
     metrics["controller_status_counts"] = {str(s): v for s, v in sorted(status_counts.items())}
+    metrics["cycle_starts"] = int(cycle_starts)
     if ocp_log is not None:
         metrics["ocp"] = _ocp_summary(ocp_log)
+    if recorder is not None:
+        metrics.update(recorder.summary())
     traces = {}
     if record:
         h = sim.history()
@@ -218,11 +272,24 @@ def run(spec: RunSpec, robot=None, record: bool = False) -> RunResult:
             "roll": h["attitude"][:, 2],
             "foot1_C": _leg1_feet(robot, J_log[:ticks]),
             "status": statuses[:ticks],
+            "cycle_start": starts[:ticks],
             "dt": params.dt,
             "T": params.T,
             "lam": params.lam,
         }
+        if "sinkage" in h:  # a deformable ground: each foot's sinkage, and the footprints left
+            traces["sinkage"] = h["sinkage"]
+            traces["footprints"] = sim.footprints()
     return RunResult(spec, metrics, impl, traces)
+
+
+def _recorder(sim, spec: RunSpec, video, decorations):
+    """The video recorder of a run (None without ``video``)."""
+    if video is None:
+        return None
+    from .video import VideoRecorder, run_title
+
+    return VideoRecorder(sim, video, title=run_title(spec), decorations=decorations)
 
 
 def _leg1_feet(robot, J_log: np.ndarray) -> np.ndarray:
@@ -257,23 +324,32 @@ def _run_star(args):
     return run(spec, record=record)
 
 
-def run_many(specs, processes: int | None = None, record: bool = False, progress: bool = True) -> list[RunResult]:
-    """Run several specs, in parallel across the cores (one process each), with a progress bar."""
+def run_many(
+    specs, processes: int | None = None, record: bool = False, progress: bool = True, videos=None
+) -> list[RunResult]:
+    """Run several specs, in parallel across the cores (one process each), with a progress bar.
+
+    ``videos``: one :class:`hexocp.sim.video.VideoSpec` or None per spec (no video when None).
+    """
     import multiprocessing as mp
     import os
 
     specs = list(specs)
+    videos = [None] * len(specs) if videos is None else list(videos)
+    if len(videos) != len(specs):
+        raise InvalidInputError(f"run_many: {len(videos)} videos for {len(specs)} specs")
     processes = processes or min(len(specs), os.cpu_count() or 1)
     bar = _progress(len(specs), progress)
     results: list[RunResult | None] = [None] * len(specs)
     if processes <= 1:
         for i, spec in enumerate(specs):
-            results[i] = run(spec, record=record)
+            results[i] = run(spec, record=record, video=videos[i])
             bar.update(1)
     else:
         ctx = mp.get_context("spawn")
         with ctx.Pool(processes) as pool:
-            for i, res in pool.imap(_indexed, [(i, s, record) for i, s in enumerate(specs)]):
+            jobs = [(i, s, record, v) for i, (s, v) in enumerate(zip(specs, videos, strict=True))]
+            for i, res in pool.imap(_indexed, jobs):
                 results[i] = res
                 bar.update(1)
     bar.close()
@@ -281,8 +357,8 @@ def run_many(specs, processes: int | None = None, record: bool = False, progress
 
 
 def _indexed(args):
-    i, spec, record = args
-    return i, run(spec, record=record)
+    i, spec, record, video = args
+    return i, run(spec, record=record, video=video)
 
 
 class _NoBar:
@@ -303,4 +379,14 @@ def _progress(total: int, enabled: bool):
     return tqdm(total=total, desc="simulations", unit="run", file=__import__("sys").stderr)
 
 
-__all__ = ["IMPLEMENTATIONS", "SCHEMES", "SETTLE_TIME", "RunResult", "RunSpec", "make_controller", "run", "run_many"]
+__all__ = [
+    "IMPLEMENTATIONS",
+    "SCHEMES",
+    "SETTLE_TIME",
+    "RunResult",
+    "RunSpec",
+    "make_controller",
+    "parameter_vector",
+    "run",
+    "run_many",
+]

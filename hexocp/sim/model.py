@@ -15,12 +15,18 @@ inertias, the collision box of the body and the collision spheres of the feet), 
 * the terrain's geoms (:mod:`hexocp.sim.terrain`) and the solver options.
 
 Compiler options: MuJoCo's URDF importer discards the ``<visual>`` geoms at parse time
-(``discardvisual``), which is kept: only the collision geometry matters offscreen. Its
-``fusestatic`` would merge each ``foot_i`` link (attached by the fixed ``foot_i_hinge``) into its
-shank; it is switched off so that the foot frames stay bodies of their own, the targets of the
-foot sites and contact sensors. Collisions: the robot's geoms have ``contype`` 1 and
-``conaffinity`` 0, the terrain's the reverse, so that the robot collides with the ground only
-(feet, and the body box as a fall indicator) and never with itself.
+(``discardvisual``). With ``SimConfig.visual_geometry`` (the default),
+:func:`hexocp.sim.appearance.add_robot_visuals` adds them back, in a geom group of their own,
+without collisions and without mass, and ``discardvisual`` is then switched off for the compiler,
+which would drop them again; the terrain gets its colours, a sky and a light. The physics is the
+same, bit for bit, with or without them. The importer's ``fusestatic`` would merge each ``foot_i``
+link (attached by the fixed ``foot_i_hinge``) into its shank; it is switched off so that the foot
+frames stay bodies of their own, the targets of the foot sites and contact sensors. Collisions:
+the robot's geoms have ``contype`` 1 and ``conaffinity`` 0, the terrain's the reverse, so that the
+robot collides with the ground only (feet, and the body box as a fall indicator) and never with
+itself. The deformable ground's geoms (soil, foam) have ``conaffinity`` 2 and the body box
+``contype`` 3: the body box meets them, the feet do not; the force on the feet there is the soil or
+foam law's (:mod:`hexocp.sim.ground`, applied by the simulator).
 """
 
 from __future__ import annotations
@@ -31,6 +37,7 @@ import numpy as np
 
 from ..exceptions import RobotDescriptionError
 from ..model.robot import N_LEGS, Robot, load_robot
+from . import appearance
 from ._mujoco import require_mujoco
 from .config import SimConfig
 from .terrain import Terrain, make_terrain
@@ -91,6 +98,8 @@ def build_spec(robot: Robot, terrain: Terrain, config: SimConfig):
         geom.contype = 1
         geom.conaffinity = 0
         geom.condim = 3
+    for geom in root.geoms:  # the body box also meets the deformable ground (conaffinity 2), the feet do not
+        geom.contype = 3
 
     joints = {j.name: j for j in spec.joints}
     prismatic = mujoco.mjtJoint.mjJNT_SLIDE
@@ -134,7 +143,17 @@ def build_spec(robot: Robot, terrain: Terrain, config: SimConfig):
         )
 
     terrain.add_to(spec)
+    if config.visual_geometry:
+        spec.compiler.discardvisual = False  # else the compiler drops geoms without collisions
+        appearance.add_robot_visuals(spec, robot)
+        appearance.paint_terrain(spec, terrain)
+        appearance.add_scenery(spec)
     return spec
+
+
+def _collides(model, g: int) -> bool:
+    """Geom ``g`` takes part in collisions (the visual geoms do not)."""
+    return bool(model.geom_contype[g] or model.geom_conaffinity[g])
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,7 +173,7 @@ class HexapodModel:
         J_max: upper actuator limits, flat (18,).
         Jdot_max: actuator velocity limits, flat (18,) [m/s, m/s, rad/s].
         body_id: MuJoCo id of the body C.
-        body_geom_ids: geoms of the body (its collision box).
+        body_geom_ids: collision geoms of the body (its box).
         foot_body_ids: ids of the six foot bodies.
         foot_radius: radius of each foot sphere (6,) [m], read from the URDF's collision geoms.
         sensor_slices: ``sensordata`` slices ``imu_quat``, ``imu_gyro``, ``imu_accel``,
@@ -226,7 +245,9 @@ def build_model(
         spheres = [
             g
             for g in range(model.ngeom)
-            if model.geom_bodyid[g] == fid and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE
+            if model.geom_bodyid[g] == fid
+            and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE
+            and _collides(model, g)
         ]
         if len(spheres) != 1:
             raise RobotDescriptionError(
@@ -263,7 +284,9 @@ def build_model(
         J_max=np.asarray(robot.J_max, dtype=float).reshape(-1).copy(),
         Jdot_max=np.asarray(robot.Jdot_max, dtype=float).reshape(-1).copy(),
         body_id=body_id,
-        body_geom_ids=np.array([g for g in range(model.ngeom) if model.geom_bodyid[g] == body_id]),
+        body_geom_ids=np.array(
+            [g for g in range(model.ngeom) if model.geom_bodyid[g] == body_id and _collides(model, g)]
+        ),
         foot_body_ids=foot_ids,
         foot_radius=np.array(radius),
         sensor_slices=slices,

@@ -485,7 +485,7 @@ static int test_hexocp_wf_step(void) {
   fails += check_api("hexocp_wf_step", hexocp_wf_step_n_in(), hexocp_wf_step_n_out(), 3, 3, hexocp_wf_step_work);
   fails += check_dense("hexocp_wf_step", "memory", hexocp_wf_step_sparsity_in(0), 412, 1);
   fails += check_dense("hexocp_wf_step", "sensors", hexocp_wf_step_sparsity_in(1), 45, 1);
-  fails += check_dense("hexocp_wf_step", "parameters", hexocp_wf_step_sparsity_in(2), 40, 1);
+  fails += check_dense("hexocp_wf_step", "parameters", hexocp_wf_step_sparsity_in(2), 54, 1);
   fails += check_dense("hexocp_wf_step", "memory_next", hexocp_wf_step_sparsity_out(0), 412, 1);
   fails += check_dense("hexocp_wf_step", "J_target", hexocp_wf_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wf_step", "status", hexocp_wf_step_sparsity_out(2), 1, 1);
@@ -499,7 +499,7 @@ static int test_hexocp_wft_step(void) {
   fails += check_api("hexocp_wft_step", hexocp_wft_step_n_in(), hexocp_wft_step_n_out(), 3, 3, hexocp_wft_step_work);
   fails += check_dense("hexocp_wft_step", "memory", hexocp_wft_step_sparsity_in(0), 412, 1);
   fails += check_dense("hexocp_wft_step", "sensors", hexocp_wft_step_sparsity_in(1), 45, 1);
-  fails += check_dense("hexocp_wft_step", "parameters", hexocp_wft_step_sparsity_in(2), 40, 1);
+  fails += check_dense("hexocp_wft_step", "parameters", hexocp_wft_step_sparsity_in(2), 54, 1);
   fails += check_dense("hexocp_wft_step", "memory_next", hexocp_wft_step_sparsity_out(0), 412, 1);
   fails += check_dense("hexocp_wft_step", "J_target", hexocp_wft_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wft_step", "status", hexocp_wft_step_sparsity_out(2), 1, 1);
@@ -513,7 +513,7 @@ static int test_hexocp_wfv_step(void) {
   fails += check_api("hexocp_wfv_step", hexocp_wfv_step_n_in(), hexocp_wfv_step_n_out(), 3, 3, hexocp_wfv_step_work);
   fails += check_dense("hexocp_wfv_step", "memory", hexocp_wfv_step_sparsity_in(0), 412, 1);
   fails += check_dense("hexocp_wfv_step", "sensors", hexocp_wfv_step_sparsity_in(1), 45, 1);
-  fails += check_dense("hexocp_wfv_step", "parameters", hexocp_wfv_step_sparsity_in(2), 40, 1);
+  fails += check_dense("hexocp_wfv_step", "parameters", hexocp_wfv_step_sparsity_in(2), 54, 1);
   fails += check_dense("hexocp_wfv_step", "memory_next", hexocp_wfv_step_sparsity_out(0), 412, 1);
   fails += check_dense("hexocp_wfv_step", "J_target", hexocp_wfv_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wfv_step", "status", hexocp_wfv_step_sparsity_out(2), 1, 1);
@@ -527,7 +527,7 @@ static int test_hexocp_wo_step(void) {
   fails += check_api("hexocp_wo_step", hexocp_wo_step_n_in(), hexocp_wo_step_n_out(), 3, 3, hexocp_wo_step_work);
   fails += check_dense("hexocp_wo_step", "memory", hexocp_wo_step_sparsity_in(0), 258, 1);
   fails += check_dense("hexocp_wo_step", "sensors", hexocp_wo_step_sparsity_in(1), 45, 1);
-  fails += check_dense("hexocp_wo_step", "parameters", hexocp_wo_step_sparsity_in(2), 40, 1);
+  fails += check_dense("hexocp_wo_step", "parameters", hexocp_wo_step_sparsity_in(2), 54, 1);
   fails += check_dense("hexocp_wo_step", "memory_next", hexocp_wo_step_sparsity_out(0), 258, 1);
   fails += check_dense("hexocp_wo_step", "J_target", hexocp_wo_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wo_step", "status", hexocp_wo_step_sparsity_out(2), 1, 1);
@@ -541,7 +541,7 @@ static int test_hexocp_wt_ocp_step(void) {
   fails += check_api("hexocp_wt_ocp_step", hexocp_wt_ocp_step_n_in(), hexocp_wt_ocp_step_n_out(), 3, 3, hexocp_wt_ocp_step_work);
   fails += check_dense("hexocp_wt_ocp_step", "memory", hexocp_wt_ocp_step_sparsity_in(0), 258, 1);
   fails += check_dense("hexocp_wt_ocp_step", "sensors", hexocp_wt_ocp_step_sparsity_in(1), 45, 1);
-  fails += check_dense("hexocp_wt_ocp_step", "parameters", hexocp_wt_ocp_step_sparsity_in(2), 40, 1);
+  fails += check_dense("hexocp_wt_ocp_step", "parameters", hexocp_wt_ocp_step_sparsity_in(2), 54, 1);
   fails += check_dense("hexocp_wt_ocp_step", "memory_next", hexocp_wt_ocp_step_sparsity_out(0), 258, 1);
   fails += check_dense("hexocp_wt_ocp_step", "J_target", hexocp_wt_ocp_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wt_ocp_step", "status", hexocp_wt_ocp_step_sparsity_out(2), 1, 1);
@@ -555,7 +555,7 @@ static int test_hexocp_wt_step(void) {
   fails += check_api("hexocp_wt_step", hexocp_wt_step_n_in(), hexocp_wt_step_n_out(), 3, 3, hexocp_wt_step_work);
   fails += check_dense("hexocp_wt_step", "memory", hexocp_wt_step_sparsity_in(0), 258, 1);
   fails += check_dense("hexocp_wt_step", "sensors", hexocp_wt_step_sparsity_in(1), 45, 1);
-  fails += check_dense("hexocp_wt_step", "parameters", hexocp_wt_step_sparsity_in(2), 40, 1);
+  fails += check_dense("hexocp_wt_step", "parameters", hexocp_wt_step_sparsity_in(2), 54, 1);
   fails += check_dense("hexocp_wt_step", "memory_next", hexocp_wt_step_sparsity_out(0), 258, 1);
   fails += check_dense("hexocp_wt_step", "J_target", hexocp_wt_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wt_step", "status", hexocp_wt_step_sparsity_out(2), 1, 1);
@@ -569,7 +569,7 @@ static int test_hexocp_wv_step(void) {
   fails += check_api("hexocp_wv_step", hexocp_wv_step_n_in(), hexocp_wv_step_n_out(), 3, 3, hexocp_wv_step_work);
   fails += check_dense("hexocp_wv_step", "memory", hexocp_wv_step_sparsity_in(0), 412, 1);
   fails += check_dense("hexocp_wv_step", "sensors", hexocp_wv_step_sparsity_in(1), 45, 1);
-  fails += check_dense("hexocp_wv_step", "parameters", hexocp_wv_step_sparsity_in(2), 40, 1);
+  fails += check_dense("hexocp_wv_step", "parameters", hexocp_wv_step_sparsity_in(2), 54, 1);
   fails += check_dense("hexocp_wv_step", "memory_next", hexocp_wv_step_sparsity_out(0), 412, 1);
   fails += check_dense("hexocp_wv_step", "J_target", hexocp_wv_step_sparsity_out(1), 18, 1);
   fails += check_dense("hexocp_wv_step", "status", hexocp_wv_step_sparsity_out(2), 1, 1);

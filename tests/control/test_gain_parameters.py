@@ -11,7 +11,7 @@ import pytest
 
 from hexocp.control.controller import TickStatus
 from hexocp.control.force import ForceQPSpec
-from hexocp.control.impedance import ContactSearchSpec, ImpedanceSpec
+from hexocp.control.impedance import ImpedanceSpec
 from hexocp.control.schemes import CorrectedController, SchemeSpec, gains_ok_expr, scheme_gains
 from hexocp.control.virtual_model import VirtualModelSpec
 from hexocp.exceptions import InvalidInputError
@@ -20,11 +20,10 @@ from hexocp.presets import load_preset
 
 
 def test_default_gains_are_the_blocks_defaults(robot):
-    """No drift: the layout's defaults are ImpedanceSpec(), ContactSearchSpec(), ForceQPSpec() and
+    """No drift: the layout's defaults are ImpedanceSpec(), ForceQPSpec() and
     VirtualModelSpec.from_inertia(robot) (3 Hz, zeta 1) exactly."""
     g = scheme_gains(robot, load_preset("table2"))
     assert g.impedance == ImpedanceSpec()
-    assert g.contact_search == ContactSearchSpec()
     assert g.force_qp == ForceQPSpec()
     assert g.virtual_model == VirtualModelSpec.from_inertia(robot)
 
@@ -90,7 +89,7 @@ def test_a_gain_out_of_range_is_flagged_and_replaced_by_the_defaults(robot, sche
 
 @pytest.mark.parametrize(
     "scheme, gain, factor",
-    [("WF", "imp_damping", 0.1), ("WV", "vm_frequency", 2.0), ("WFT", "search_speed", 3.0), ("WF", "qp_f_max", 0.2)],
+    [("WF", "imp_damping", 0.1), ("WV", "vm_frequency", 2.0), ("WFT", "imp_stiffness", 0.3), ("WF", "qp_f_max", 0.2)],
 )
 def test_the_tick_reads_its_gains(robot, scheme, gain, factor):
     """Scaling one gain changes the targets of a few ticks with a force error (and nothing is flagged;
@@ -101,8 +100,10 @@ def test_the_tick_reads_its_gains(robot, scheme, gain, factor):
     for p in (base, changed):
         ctl = CorrectedController(robot, p, SchemeSpec.of(scheme))
         s = _sensors(robot)
-        s[-18:] = np.tile([300.0, -200.0, 2500.0], 6)  # a force error on every foot
-        s[SENSORS.slice("foot_force").start + 5] = 0.0  # leg 2 (a support leg) carries nothing: the search
+        F = np.tile([300.0, -200.0, 2500.0], 6)  # a force error on every foot,
+        F[1::3] += 800.0 * np.array([1, 1, 1, -1, -1, -1])  # with an internal part (WFT corrects only that)
+        s[-18:] = F
+        s[SENSORS.slice("foot_force").start + 5] = 0.0  # leg 2 (a support leg) carries nothing
         for _ in range(30):
             J = ctl.step(s)
             assert not ctl.status & TickStatus.PARAM_INVALID

@@ -6,6 +6,7 @@ C is generated from), and the first tick from it against the first tick from zer
 test (two controllers side by side, bad calls, the status string) runs in tests/test_hexocp.c.
 """
 
+import ctypes
 import re
 
 import numpy as np
@@ -18,7 +19,7 @@ from hexocp.embedded import build
 from hexocp.embedded.build import find_compiler
 from hexocp.embedded.loader import load
 from hexocp.model.layout import PARAMETERS, SENSORS
-from hexocp.presets import load_preset
+from hexocp.presets import VARIANTS, load_preset, preset_names
 
 
 @pytest.fixture(scope="module")
@@ -82,3 +83,20 @@ def test_the_api_is_generated_from_the_layouts(generated):
         assert [(n, int(k or 1), u) for n, k, u in members] == [(f.name, f.size, f.unit) for f in layout.fields]
     assert f"#define HEXOCP_N_PARAMETERS {PARAMETERS.size}" in header
     assert f"#define HEXOCP_N_SENSORS {SENSORS.size}" in header
+
+
+def test_the_c_presets_and_variants_are_the_python_ones(lib):
+    """hexocp_parameters_<preset> (variant hexocp, default gains), then optionally
+    hexocp_parameters_variant_<variant>, packs to WalkingParameters.vector(variant) exactly: the C
+    ticks run the paper variant from C with no Python-made vector."""
+    cdll = lib._cdll
+    par = (ctypes.c_double * PARAMETERS.size)()  # hexocp_parameters_t: PARAMETERS.size doubles
+    out = np.zeros(PARAMETERS.size)
+    for preset in preset_names():
+        for variant in (None, *VARIANTS):
+            getattr(cdll, f"hexocp_parameters_{preset}")(par)
+            if variant is not None:
+                getattr(cdll, f"hexocp_parameters_variant_{variant}")(par)
+            cdll.hexocp_parameters_pack(par, out.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+            np.testing.assert_array_equal(out, load_preset(preset).vector(variant), err_msg=f"{preset} {variant}")
+    assert not np.array_equal(load_preset("table2").vector("paper"), load_preset("table2").vector("hexocp"))

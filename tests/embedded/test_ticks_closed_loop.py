@@ -1,4 +1,5 @@
-"""Every C tick against its CasADi/Python tick along a closed-loop trace: 10 s on ``soft`` (MuJoCo).
+"""Every C tick against its CasADi/Python tick along a closed-loop trace: 10 s on ``soft`` (MuJoCo),
+in the ``hexocp`` variant, and WT and WFT (the schemes with the most rules) in the ``paper`` variant.
 
 The reference drives the simulation (CasADi ticks; WF, WFV and WFT with Python OSQP), and every tick's
 inputs and outputs are recorded. The generated C (loaded with ctypes) is then called on the recorded
@@ -17,6 +18,7 @@ from hexocp.control.schemes import CorrectedController, SchemeSpec  # noqa: E402
 from hexocp.embedded import build  # noqa: E402
 from hexocp.embedded.build import find_compiler  # noqa: E402
 from hexocp.embedded.loader import load  # noqa: E402
+from hexocp.model.layout import PARAMETERS  # noqa: E402
 from hexocp.presets import load_preset  # noqa: E402
 from hexocp.sim.simulator import Simulation  # noqa: E402
 
@@ -26,13 +28,15 @@ DURATION = 10.0
 TOL = 1e-9
 
 TICKS = [
-    ("WO", "paper", "hexocp_wo_step"),
-    ("WT", "paper", "hexocp_wt_step"),
-    ("WT", "ocp", "hexocp_wt_ocp_step"),
-    ("WF", "paper", "hexocp_wf_step"),
-    ("WV", "paper", "hexocp_wv_step"),
-    ("WFV", "paper", "hexocp_wfv_step"),
-    ("WFT", "paper", "hexocp_wft_step"),
+    ("WO", "paper", "hexocp_wo_step", "hexocp"),
+    ("WT", "paper", "hexocp_wt_step", "hexocp"),
+    ("WT", "ocp", "hexocp_wt_ocp_step", "hexocp"),
+    ("WF", "paper", "hexocp_wf_step", "hexocp"),
+    ("WV", "paper", "hexocp_wv_step", "hexocp"),
+    ("WFV", "paper", "hexocp_wfv_step", "hexocp"),
+    ("WFT", "paper", "hexocp_wft_step", "hexocp"),
+    ("WT", "paper", "hexocp_wt_step", "paper"),
+    ("WFT", "paper", "hexocp_wft_step", "paper"),
 ]
 
 
@@ -48,10 +52,11 @@ def _trace(robot, scheme, attitude, params):
         ctl = Controller(robot, params, scheme, attitude=attitude)
     else:
         ctl = CorrectedController(robot, params, SchemeSpec.of(scheme))
+    np.testing.assert_array_equal(ctl.parameters, params)
     sim = Simulation(robot, terrain="soft", seed=0, noise=True)
     rows = []
     y = sim.sensors()
-    for _ in range(int(round(DURATION / params.dt))):
+    for _ in range(int(round(DURATION / PARAMETERS.get(params, "dt")[0]))):
         mem = ctl.memory.copy() if scheme in ("WO", "WT") else np.concatenate([ctl.memory, ctl.extra])
         J = ctl.step(y)
         mem_next = ctl.memory.copy() if scheme in ("WO", "WT") else np.concatenate([ctl.memory, ctl.extra])
@@ -63,11 +68,10 @@ def _trace(robot, scheme, attitude, params):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("scheme, attitude, name", TICKS)
-def test_c_tick_equals_the_reference_along_a_closed_loop_trace(c_lib, robot, scheme, attitude, name):
-    params = load_preset("table2")
-    par = params.vector()
-    rows = _trace(robot, scheme, attitude, params)
+@pytest.mark.parametrize("scheme, attitude, name, variant", TICKS)
+def test_c_tick_equals_the_reference_along_a_closed_loop_trace(c_lib, robot, scheme, attitude, name, variant):
+    par = load_preset("table2").vector(variant)
+    rows = _trace(robot, scheme, attitude, par)
     f = c_lib.functions[name]
     worst, starts, statuses = 0.0, 0, set()
     for (mem, sensors), (mem_ref, J_ref, st_ref) in rows:
@@ -78,4 +82,4 @@ def test_c_tick_equals_the_reference_along_a_closed_loop_trace(c_lib, robot, sch
         starts += mem_ref[2] == 0.0  # memory t_r: a cycle start
         statuses.add(st_ref)
     assert worst <= TOL, f"{name}: max error {worst:.3g} along {len(rows)} ticks"
-    assert len(rows) == int(round(DURATION / params.dt)) and starts >= 3  # cycle starts were compared
+    assert len(rows) == int(round(DURATION / PARAMETERS.get(par, "dt")[0])) and starts >= 3  # cycle starts compared
