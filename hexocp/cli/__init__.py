@@ -26,6 +26,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "clip": ("clip", "several schemes side by side in one video (the README's WO against WT on soft)"),
     "view": ("view", "MuJoCo's interactive viewer on the closed loop, in real time (needs a display)"),
     "soil": ("soil", "a soil or foam preset: parameters, plate test, sphere-foot sinkage"),
+    "tune": ("tune", "tune one scheme's gains (Optuna's TPE through Ray Tune)"),
 }
 
 

@@ -16,7 +16,7 @@ real-time factor of the whole loop (simulated time / wall time, controller inclu
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
@@ -58,6 +58,8 @@ class RunSpec:
             :data:`hexocp.presets.VARIANTS`): the rule values of the tick's parameters.
         rules: rule parameters overriding the variant's, ``((name, value), ...)`` with names of
             :data:`hexocp.model.layout.RULE_FIELDS` (the ablation's rows), or None.
+        gains: the scheme's gains, ``(name, value)`` pairs (:class:`hexocp.control.gains.Gains`);
+            empty keeps the defaults.
     """
 
     scheme: str = "WT"
@@ -74,6 +76,7 @@ class RunSpec:
     tau_dir_deg: tuple[float, float, float] | None = None
     variant: str = "hexocp"
     rules: tuple[tuple[str, float], ...] | None = None
+    gains: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self):
         if self.scheme not in SCHEMES:
@@ -95,6 +98,16 @@ class RunSpec:
             if unknown:
                 raise InvalidInputError(f"rules {unknown} are not rule parameters; known: {sorted(names)}")
             object.__setattr__(self, "rules", rules)
+
+        from ..control.gains import Gains
+
+        object.__setattr__(self, "gains", Gains(self.scheme, tuple(self.gains)).values)
+
+    def scheme_gains(self):
+        """The :class:`hexocp.control.gains.Gains` of this run."""
+        from ..control.gains import Gains
+
+        return Gains(self.scheme, self.gains)
 
     def label(self) -> str:
         extra = f" T_r={self.T_r:g}s" if self.T_r is not None else ""
@@ -125,6 +138,7 @@ class RunResult:
         out["variant"] = self.spec.variant
         out["rules"] = dict(self.spec.rules) if self.spec.rules else {}
         out["implementation"] = self.implementation
+        out["gains"] = dict(self.spec.gains)
         return out
 
 
@@ -139,14 +153,16 @@ def _parameters(spec: RunSpec):
         changes.update(S_x=0.0, S_y=0.0, S_theta=0.0)
     if spec.tau_dir_deg is not None:
         changes["tau_dir"] = tuple(float(np.radians(v)) for v in spec.tau_dir_deg)
+    walking = {f.name for f in fields(params)}
+    changes.update({k: v for k, v in spec.scheme_gains().parameter_overrides().items() if k in walking})
     return replace(params, **changes) if changes else params
 
 
 def parameter_vector(spec: RunSpec) -> np.ndarray:
     """The PARAMETERS vector of ``spec``: its preset (with T_r, walk and tau_dir applied), its
-    variant's rule values, and its ``rules`` overrides."""
+    variant's rule values, its ``rules`` overrides, then the parameter fields of its gains."""
     vec = _parameters(spec).vector(spec.variant)
-    for name, value in spec.rules or ():
+    for name, value in (*(spec.rules or ()), *spec.scheme_gains().parameter_overrides().items()):
         vec[PARAMETERS.slice(name)] = value
     return vec
 
@@ -254,6 +270,7 @@ def run(spec: RunSpec, robot=None, record: bool = False, video=None, decorations
     metrics = sim.summary(pitch_reference=tau_dir[1], roll_reference=tau_dir[2], settle_time=spec.settle_time)
     metrics["real_time_factor"] = ticks * params.dt / wall
     metrics["wall_time_s"] = wall
+    metrics["ticks"] = ticks
     metrics["min_joint_margin"] = float(sim.min_joint_margin)
     metrics["target_limit_violations"] = int(sim.target_limit_violations)
     metrics["controller_error_ticks"] = int(sum(v for s, v in status_counts.items() if s & ERROR_BITS))
@@ -319,46 +336,70 @@ def _ocp_summary(log) -> dict:
     }
 
 
-def _run_star(args):
-    spec, record = args
-    return run(spec, record=record)
+class _Run:
+    """``(spec, video) -> run(spec, record=record, video=video)``: a picklable task for the backends."""
+
+    def __init__(self, record: bool):
+        self.record = record
+
+    def __call__(self, job) -> RunResult:
+        spec, video = job
+        return run(spec, record=self.record, video=video)
 
 
 def run_many(
-    specs, processes: int | None = None, record: bool = False, progress: bool = True, videos=None
+    specs,
+    processes: int | None = None,
+    record: bool = False,
+    progress: bool = True,
+    videos=None,
+    backend=None,
+    store=None,
+    labels=None,
 ) -> list[RunResult]:
-    """Run several specs, in parallel across the cores (one process each), with a progress bar.
+    """Run several specs, in parallel, with a progress bar.
 
-    ``videos``: one :class:`hexocp.sim.video.VideoSpec` or None per spec (no video when None).
+    Args:
+        specs: the :class:`RunSpec` of each run.
+        processes: parallel runs of the default local backend (default: the cores).
+        record: keep the traces.
+        progress: show a progress bar (tqdm).
+        videos: one :class:`hexocp.sim.video.VideoSpec` or None per spec (no video when None); a
+            run with a video is always run, never loaded from the store.
+        backend: a :mod:`hexocp.sim.backends` backend (default: ``LocalBackend(processes)``).
+        store: a :class:`hexocp.sim.store.ResultStore`: runs already in it are loaded instead of
+            run, and each new result is saved as soon as it is done.
+        labels: a label per spec for the store's table (default ``spec.label()``).
     """
-    import multiprocessing as mp
-    import os
+    from .backends import LocalBackend
 
     specs = list(specs)
     videos = [None] * len(specs) if videos is None else list(videos)
     if len(videos) != len(specs):
         raise InvalidInputError(f"run_many: {len(videos)} videos for {len(specs)} specs")
-    processes = processes or min(len(specs), os.cpu_count() or 1)
-    bar = _progress(len(specs), progress)
+    labels = list(labels) if labels is not None else [s.label() for s in specs]
+    backend = backend if backend is not None else LocalBackend(processes)
     results: list[RunResult | None] = [None] * len(specs)
-    if processes <= 1:
-        for i, spec in enumerate(specs):
-            results[i] = run(spec, record=record, video=videos[i])
-            bar.update(1)
-    else:
-        ctx = mp.get_context("spawn")
-        with ctx.Pool(processes) as pool:
-            jobs = [(i, s, record, v) for i, (s, v) in enumerate(zip(specs, videos, strict=True))]
-            for i, res in pool.imap(_indexed, jobs):
-                results[i] = res
-                bar.update(1)
+    todo = []
+    for i, spec in enumerate(specs):
+        if store is not None and videos[i] is None and store.has(spec, record):
+            results[i] = store.load(spec)
+        else:
+            todo.append(i)
+    bar = _progress(len(todo), progress and bool(todo))
+
+    def done(j, res):
+        i = todo[j]
+        results[i] = res
+        if store is not None:
+            store.save(res, labels[i])
+        bar.update(1)
+
+    backend.map(_Run(record), [(specs[i], videos[i]) for i in todo], on_result=done)
     bar.close()
+    if store is not None:
+        store.write_table()
     return results
-
-
-def _indexed(args):
-    i, spec, record, video = args
-    return i, run(spec, record=record, video=video)
 
 
 class _NoBar:

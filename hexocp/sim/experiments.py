@@ -16,14 +16,20 @@ Tables 3, 4 and 6 have one row per scheme and variant (``"WT (paper)"``, ``"WT (
 method as published, and with hexocp's rules (``hexocp.presets.VARIANTS``).
 
 Each row is averaged over seeds (terrain layout and sensor noise); the printed table has the
-paper's layout, with the paper's measured values beside hexocp's simulated ones.
+paper's layout, with the paper's measured values beside hexocp's simulated ones. With gains
+(:mod:`hexocp.control.gains`, from ``hexocp tune``), every row of a tuned scheme is followed by
+the same row with the tuned gains (label suffix ``" tuned"``).
+
+The runs go through a backend (:mod:`hexocp.sim.backends`: this machine's cores, or Ray) and, when
+a results folder is given, into a :class:`hexocp.sim.store.ResultStore`, so that a re-run with the
+same arguments reuses the runs already done.
 """
 
 from __future__ import annotations
 
 import json
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -317,6 +323,24 @@ def video_name(experiment: str, label: str, seed: int) -> str:
     return f"{experiment}_{slug}_seed{seed}.mp4"
 
 
+#: Suffix of the label of a row run with tuned gains.
+TUNED = " tuned"
+
+
+def with_gains(rows: list[Row], gains: dict | None) -> list[Row]:
+    """``rows``, each row of a scheme in ``gains`` and of the variant they were tuned in followed by
+    the same row with those gains."""
+    if not gains:
+        return rows
+    out = []
+    for row in rows:
+        out.append(row)
+        g = gains.get(row.spec.scheme)
+        if g is not None and g.values and g.variant == row.spec.variant:
+            out.append(Row(row.label + TUNED, replace(row.spec, gains=g.values), paper_key=row.paper_key or row.label))
+    return out
+
+
 def run_experiment(
     name: str,
     seeds: int = 5,
@@ -325,6 +349,9 @@ def run_experiment(
     progress: bool = True,
     noise: bool = True,
     variant: str = "both",
+    gains: dict | None = None,
+    backend=None,
+    store=None,
     video_dir: str | Path | None = None,
     video_rows: list[str] | None = None,
     video_seed: int = 0,
@@ -332,24 +359,30 @@ def run_experiment(
     video_forces: bool = False,
     video_shadows: bool = False,
 ) -> ExperimentResult:
-    """Run every row of ``name`` for seeds 0..seeds-1, in parallel across the cores; tables 3, 4 and
-    6 in the variants of ``variant`` (``"paper"``, ``"hexocp"`` or ``"both"``).
+    """Run every row of ``name`` for seeds 0..seeds-1; tables 3, 4 and 6 in the variants of
+    ``variant`` (``"paper"``, ``"hexocp"`` or ``"both"``).
 
-    With ``video_dir``, the runs of seed ``video_seed`` of the rows ``video_rows`` (labels; every
-    row when None) are recorded into ``video_dir/<name>_<label>_seed<seed>.mp4``
-    (:func:`video_name`, :mod:`hexocp.sim.video`); their metrics are those of a run without video.
+    Args:
+        gains: ``{scheme: hexocp.control.gains.Gains}``: adds a tuned row after each row of those
+            schemes (:func:`with_gains`).
+        backend: where the runs go (:mod:`hexocp.sim.backends`; default: the local cores).
+        store: a :class:`hexocp.sim.store.ResultStore`; runs already stored are not run again.
+        video_dir: the runs of seed ``video_seed`` of the rows ``video_rows`` (labels; every row
+            when None) are recorded into ``video_dir/<name>_<label>_seed<seed>.mp4``
+            (:func:`video_name`, :mod:`hexocp.sim.video`); their metrics are those of a run
+            without video.
 
     Raises:
         InvalidInputError: fewer than one seed, an unknown row label, or a video seed not run.
     """
     if seeds < 1:
         raise InvalidInputError(f"seeds = {seeds} must be >= 1")
-    rows = grid(name, duration, noise, variant)
+    rows = with_gains(grid(name, duration, noise, variant), gains)
     filmed = _filmed_rows(rows, video_dir, video_rows, video_seed, seeds)
     specs, keys, videos = [], [], []
     for row in rows:
         for seed in range(seeds):
-            specs.append(RunSpec(**{**row.spec.__dict__, "seed": seed}))
+            specs.append(replace(row.spec, seed=seed))
             keys.append(row.label)
             videos.append(None)
             if row.label in filmed and seed == video_seed:
@@ -360,7 +393,16 @@ def run_experiment(
                 videos[-1] = VideoSpec(
                     str(path), width=width, height=height, forces=video_forces, shadows=video_shadows
                 )
-    results = run_many(specs, processes=processes, record=True, progress=progress, videos=videos)
+    results = run_many(
+        specs,
+        processes=processes,
+        record=True,
+        progress=progress,
+        videos=videos,
+        backend=backend,
+        store=store,
+        labels=keys,
+    )
     grouped: dict[str, list[RunResult]] = {row.label: [] for row in rows}
     for key, res in zip(keys, results, strict=True):
         res.metrics["final_pitch_deg"] = float(np.degrees(np.mean(res.traces["pitch"][-2000:])))
