@@ -20,11 +20,11 @@ demo: $(STAMP)
 
 ## the default test suite (slow simulation tests excluded)
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q --durations=10
 
 ## the slow tests only (CI runs them after `make test`)
 test-slow: $(STAMP)
-	$(PY) -m pytest -q -m slow
+	$(PY) -m pytest -q -m slow --durations=10
 
 ## the heavy tests (the production attitude-OCP C, about 6 minutes of compilation)
 test-heavy: $(STAMP)
