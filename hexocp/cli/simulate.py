@@ -7,17 +7,8 @@ import json
 import numpy as np
 
 
-def add_arguments(parser) -> None:
-    parser.add_argument("--scheme", default="WT", help="WO, WF, WV, WT, WFV or WFT (default WT)")
-    parser.add_argument(
-        "--terrain", default="soft", help="flat, soft, slope, slope:DEG, soil:NAME or soil:NAME:DEG (default soft)"
-    )
-    parser.add_argument("--preset", default="table2", help="walking preset (default table2)")
-    parser.add_argument("--duration", type=float, default=60.0, help="simulated time [s] (default 60)")
-    parser.add_argument("--seed", type=int, default=0, help="terrain and noise seed (default 0)")
-    parser.add_argument(
-        "--T-r", dest="T_r", type=float, default=None, help="adjustment time [s] (default: the preset's)"
-    )
+def add_controller_arguments(parser) -> None:
+    """The options that choose the controller: Stage 1, the implementation, the variant, the gains."""
     parser.add_argument(
         "--attitude",
         choices=("paper", "ocp"),
@@ -37,6 +28,43 @@ def add_arguments(parser) -> None:
         help="the method as published (paper) or with hexocp's rules (hexocp, the default)",
     )
     parser.add_argument("--gains", default=None, metavar="FILE", help="gains preset (file or folder of hexocp tune)")
+
+
+def gains_of(args) -> tuple:
+    """The ``--gains`` values of ``args.scheme`` in ``args.variant`` (``()`` without ``--gains``).
+
+    Raises:
+        InvalidInputError: the file has no gains of the scheme, or they are of another variant.
+    """
+    if not args.gains:
+        return ()
+    from ..control.gains import load_gains
+    from ..exceptions import InvalidInputError
+
+    found = load_gains(args.gains)
+    tuned = found.get(args.scheme)
+    if tuned is None:
+        raise InvalidInputError(f"{args.gains} has no gains of {args.scheme}; it has {sorted(found)}")
+    if tuned.variant != args.variant:
+        raise InvalidInputError(
+            f"the {args.scheme} gains of {args.gains} were tuned in the {tuned.variant!r} variant, "
+            f"not in --variant {args.variant!r}"
+        )
+    return tuned.values
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--scheme", default="WT", help="WO, WF, WV, WT, WFV or WFT (default WT)")
+    parser.add_argument(
+        "--terrain", default="soft", help="flat, soft, slope, slope:DEG, soil:NAME or soil:NAME:DEG (default soft)"
+    )
+    parser.add_argument("--preset", default="table2", help="walking preset (default table2)")
+    parser.add_argument("--duration", type=float, default=60.0, help="simulated time [s] (default 60)")
+    parser.add_argument("--seed", type=int, default=0, help="terrain and noise seed (default 0)")
+    parser.add_argument(
+        "--T-r", dest="T_r", type=float, default=None, help="adjustment time [s] (default: the preset's)"
+    )
+    add_controller_arguments(parser)
     parser.add_argument("--no-noise", action="store_true", help="noise-free sensors")
     parser.add_argument("--stand", action="store_true", help="stand still (step lengths zero)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -74,21 +102,6 @@ def run(args) -> int:
     from ..sim.closed_loop import RunSpec
     from ..sim.closed_loop import run as run_sim
 
-    gains = ()
-    if args.gains:
-        from ..control.gains import load_gains
-        from ..exceptions import InvalidInputError
-
-        found = load_gains(args.gains)
-        tuned = found.get(args.scheme)
-        if tuned is None:
-            raise InvalidInputError(f"{args.gains} has no gains of {args.scheme}; it has {sorted(found)}")
-        if tuned.variant != args.variant:
-            raise InvalidInputError(
-                f"the {args.scheme} gains of {args.gains} were tuned in the {tuned.variant!r} variant, "
-                f"not in --variant {args.variant!r}"
-            )
-        gains = tuned.values
     spec = RunSpec(
         scheme=args.scheme,
         terrain=args.terrain,
@@ -101,7 +114,7 @@ def run(args) -> int:
         implementation=args.implementation,
         walk=not args.stand,
         variant=args.variant,
-        gains=gains,
+        gains=gains_of(args),
     )
     res = run_sim(spec, record=bool(args.plot), video=video_spec(args, args.video))
     if args.plot:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+from .simulate import add_controller_arguments, gains_of
+
 
 def add_arguments(parser) -> None:
     parser.add_argument("--scheme", default="WT", help="WO, WF, WV, WT, WFV or WFT (default WT)")
@@ -13,7 +15,7 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--T-r", dest="T_r", type=float, default=None, help="adjustment time [s] (default: the preset's)"
     )
-    parser.add_argument("--attitude", choices=("paper", "ocp"), default="paper", help="Stage 1 of WT (default paper)")
+    add_controller_arguments(parser)
     parser.add_argument("--no-noise", action="store_true", help="noise-free sensors")
     parser.add_argument("--stand", action="store_true", help="stand still (step lengths zero)")
     parser.add_argument("--speed", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
@@ -36,7 +38,10 @@ def run(args) -> int:
         noise=not args.no_noise,
         T_r=args.T_r,
         attitude=args.attitude,
+        implementation=args.implementation,
         walk=not args.stand,
+        variant=args.variant,
+        gains=gains_of(args),
     )
     print("Space: pause / resume; Right: one tick (1 ms) when paused; Page Down: 100 ticks; close the window to quit")
     out = view(spec, speed=args.speed, duration=args.duration, forces=args.forces)

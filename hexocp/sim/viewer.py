@@ -112,7 +112,8 @@ def view(
         camera: the camera's distance and direction (it follows the body).
 
     Returns:
-        ``ticks``, ``sim_time_s``, ``wall_s``, ``syncs`` (viewer updates) and ``fell``.
+        ``ticks``, ``sim_time_s``, ``wall_s``, ``syncs`` (viewer updates), ``fell``, and what
+        ran: ``label`` (scheme and variant) and ``implementation`` (``"c"`` or ``"casadi"``).
 
     Raises:
         RenderingError: no display.
@@ -135,7 +136,7 @@ def view(
     robot = robot or load_robot()
     camera = camera or CameraSpec()
     sim = Simulation(robot, terrain=spec.terrain, seed=spec.seed, noise=spec.noise, record=False)
-    ctl, _ = make_controller(robot, spec)
+    ctl, implementation = make_controller(robot, spec)
     pacer = Pacer(sim.dt, speed)
     decorations = list(decorations) + ([ForceArrows()] if forces else [])
     title = run_title(spec)
@@ -184,7 +185,15 @@ def view(
         thread.join(timeout=10.0)
     wall = time.perf_counter() - start
     ticks = int(round(sim.time / sim.dt))
-    return {"ticks": ticks, "sim_time_s": sim.time, "wall_s": wall, "syncs": syncs, "fell": sim.fell}
+    return {
+        "ticks": ticks,
+        "sim_time_s": sim.time,
+        "wall_s": wall,
+        "syncs": syncs,
+        "fell": sim.fell,
+        "label": spec.label(),
+        "implementation": implementation,
+    }
 
 
 __all__ = ["KEY_PAGE_DOWN", "KEY_RIGHT", "KEY_SPACE", "PAGE_TICKS", "Pacer", "view"]

@@ -71,7 +71,8 @@ def test_view_without_a_display_says_what_to_do(monkeypatch):
 @pytest.mark.slow
 def test_hexocp_view_runs_the_closed_loop_under_xvfb(tmp_path):
     """``hexocp view`` opens MuJoCo's passive viewer on an X server of its own (Xvfb) and runs
-    2 s of WT on soft, then closes: every tick ran, and the window was drawn more than once."""
+    2 s of WT (paper variant, C tick) on soft, then closes: every tick ran, the window was drawn
+    more than once, and the controller was the one asked for."""
     pytest.importorskip("mujoco")
     xvfb = shutil.which("xvfb-run")
     if xvfb is None:
@@ -81,9 +82,11 @@ def test_hexocp_view_runs_the_closed_loop_under_xvfb(tmp_path):
     hexocp = Path(sys.executable).with_name("hexocp")
     command = [xvfb, "-a", "-s", "-screen 0 1024x768x24", str(hexocp), "view"]
     command += ["--scheme", "WT", "--terrain", "soft", "--duration", "2", "--forces", "--json"]
+    command += ["--variant", "paper", "--implementation", "c"]
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "MUJOCO_GL")}
     out = subprocess.run(command, capture_output=True, text=True, timeout=600, env=env, cwd=tmp_path)
     assert out.returncode == 0, out.stderr[-2000:]
     result = json.loads(out.stdout.strip().splitlines()[-1])
     assert result["ticks"] == 2000 and result["sim_time_s"] == pytest.approx(2.0)
     assert result["syncs"] >= 2 and not result["fell"]
+    assert result["label"] == "WT (paper)" and result["implementation"] == "c"

@@ -67,3 +67,6 @@ def test_simulate_refuses_gains_of_another_scheme_or_variant(tmp_path, capsys):
     assert "has no gains of WV; it has ['WT']" in capsys.readouterr().err
     assert main(["simulate", "--scheme", "WT", "--duration", "3", "--gains", str(path)]) == 2
     assert "tuned in the 'paper' variant, not in --variant 'hexocp'" in capsys.readouterr().err
+    # the viewer takes the same options, and checks them before it looks for a display
+    assert main(["view", "--scheme", "WT", "--gains", str(path)]) == 2
+    assert "tuned in the 'paper' variant, not in --variant 'hexocp'" in capsys.readouterr().err
