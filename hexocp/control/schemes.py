@@ -1030,7 +1030,7 @@ class CorrectedController:
         self.parameters = parameter_vector(parameters, variant)
         self.variant = variant_of(self.parameters)
         self.gains = scheme_gains(robot, self.parameters)  # raises for a gain out of range
-        self._tick_impl = tick
+        self._tick_impl = tick  # reset() gives a C tick a memory of its own
         if tick is not None:  # the whole tick is given (e.g. the generated C): no CasADi halves to build
             self._tick, self._qp = None, None
             self.reset()
@@ -1055,6 +1055,10 @@ class CorrectedController:
 
         self.memory = initial_memory(self.robot, sensors)
         self.extra = np.zeros(SCHEME_MEMORY.size) if sensors is None else initial_extra(self.robot, sensors)
+        if hasattr(self._tick_impl, "instance"):
+            # the C tick keeps its OSQP workspace (warm start, step size) in its checked-out
+            # memory: a fresh one, so that no earlier run or other controller leaks into this one
+            self._tick_impl = self._tick_impl.instance()
         self.status = 0
         self.force_status: ForceStatus | None = None
         self.force_iterations = 0

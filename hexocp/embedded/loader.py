@@ -43,6 +43,7 @@ class CFunction:
     def __init__(self, cdll: ctypes.CDLL, entry: Mapping):
         self.name = entry["name"]
         self.entry = entry
+        self._cdll = cdll
         self.inputs = [Port(p["name"], tuple(p["shape"]), p["unit"]) for p in entry["inputs"]]
         self.outputs = [Port(p["name"], tuple(p["shape"]), p["unit"]) for p in entry["outputs"]]
         get = lambda suffix, res, args=None: _sym(cdll, f"{self.name}{suffix}", res, args)  # noqa: E731
@@ -100,6 +101,20 @@ class CFunction:
         self._shape_out = [p.shape if len(p.shape) == 2 else None for p in self.outputs]
         self._flat_shape = [(p.size,) for p in self.inputs]  # the fast path's input shape
         self._flat_out = not any(self._shape_out)
+
+    def instance(self) -> CFunction:
+        """The same C function with a memory of its own (``<name>_checkout``) and its own buffers.
+
+        A function that keeps state in its checked-out memory (the OSQP workspace of the ticks of
+        WF, WFV and WFT: its warm start and its step size ρ) gives the same output for the same
+        input only on a fresh memory. Each controller therefore takes an instance, so that a run
+        does not depend on the runs before it in the same process, and two controllers of one
+        scheme do not share a solver.
+
+        Raises:
+            CodegenError: no free memory (``HEXOCP_TICK_MAX_MEM``).
+        """
+        return CFunction(self._cdll, self.entry)
 
     def __call__(self, *inputs):
         if len(inputs) != len(self._in):
