@@ -85,7 +85,9 @@ def _comparison(duration: float, seed: int, out_dir: str) -> None:
         )
     wo, wt = results["WO"].metrics, results["WT"].metrics
     for key in ("pitch.max_abs_te_deg", "pitch.std_deg", "roll.max_abs_te_deg", "roll.std_deg"):
-        print(f"  WT (hexocp) vs WO (hexocp), {key}: {100 * (1 - wt[key] / wo[key]):+.0f} % reduction")
+        change = 100 * (wt[key] / wo[key] - 1)
+        word = "below" if change < 0 else "above"
+        print(f"  WT (hexocp) vs WO (hexocp), {key}: {abs(change):.0f} % {word} WO")
     Path(out_dir).mkdir(parents=True, exist_ok=True)
     path = plot_attitudes(results, Path(out_dir) / "demo_soft_wo_wt.png", title="WO vs WT on soft terrain")
     print(f"  wrote {path}")

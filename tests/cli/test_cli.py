@@ -33,6 +33,11 @@ def test_demo_runs(capsys, tmp_path):
     assert "max |ik(fk(J)) - J|" in out
     assert "example exit code 0" in out
     assert (tmp_path / "demo_soft_wo_wt.png").stat().st_size > 10_000
+    # WT against WO, one line per figure, as "N % below WO" or "N % above WO"
+    import re
+
+    found = re.findall(r"WT \(hexocp\) vs WO \(hexocp\), (\S+): \d+ % (below|above) WO", out)
+    assert [k for k, _ in found] == ["pitch.max_abs_te_deg", "pitch.std_deg", "roll.max_abs_te_deg", "roll.std_deg"]
 
 
 def test_soil_preset_table_and_plot(capsys, tmp_path):
