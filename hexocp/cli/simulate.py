@@ -7,8 +7,18 @@ import json
 import numpy as np
 
 
-def add_controller_arguments(parser) -> None:
-    """The options that choose the controller: Stage 1, the implementation, the variant, the gains."""
+def add_run_arguments(parser) -> None:
+    """The options of one closed-loop run, shared by ``simulate`` and ``view``: the scheme, the
+    ground, the preset and seed, and the controller (Stage 1, implementation, variant, gains)."""
+    parser.add_argument("--scheme", default="WT", help="WO, WF, WV, WT, WFV or WFT (default WT)")
+    parser.add_argument(
+        "--terrain", default="soft", help="flat, soft, slope, slope:DEG, soil:NAME or soil:NAME:DEG (default soft)"
+    )
+    parser.add_argument("--preset", default="table2", help="walking preset (default table2)")
+    parser.add_argument("--seed", type=int, default=0, help="terrain and noise seed (default 0)")
+    parser.add_argument(
+        "--T-r", dest="T_r", type=float, default=None, help="adjustment time [s] (default: the preset's)"
+    )
     parser.add_argument(
         "--attitude",
         choices=("paper", "ocp"),
@@ -28,6 +38,8 @@ def add_controller_arguments(parser) -> None:
         help="the method as published (paper) or with hexocp's rules (hexocp, the default)",
     )
     parser.add_argument("--gains", default=None, metavar="FILE", help="gains preset (file or folder of hexocp tune)")
+    parser.add_argument("--no-noise", action="store_true", help="noise-free sensors")
+    parser.add_argument("--stand", action="store_true", help="stand still (step lengths zero)")
 
 
 def gains_of(args) -> tuple:
@@ -53,20 +65,30 @@ def gains_of(args) -> tuple:
     return tuned.values
 
 
+def run_spec(args, **extra):
+    """The :class:`~hexocp.sim.closed_loop.RunSpec` of the options of :func:`add_run_arguments`
+    (and ``extra`` fields, such as ``duration``)."""
+    from ..sim.closed_loop import RunSpec
+
+    return RunSpec(
+        scheme=args.scheme,
+        terrain=args.terrain,
+        preset=args.preset,
+        seed=args.seed,
+        noise=not args.no_noise,
+        T_r=args.T_r,
+        attitude=args.attitude,
+        implementation=args.implementation,
+        walk=not args.stand,
+        variant=args.variant,
+        gains=gains_of(args),
+        **extra,
+    )
+
+
 def add_arguments(parser) -> None:
-    parser.add_argument("--scheme", default="WT", help="WO, WF, WV, WT, WFV or WFT (default WT)")
-    parser.add_argument(
-        "--terrain", default="soft", help="flat, soft, slope, slope:DEG, soil:NAME or soil:NAME:DEG (default soft)"
-    )
-    parser.add_argument("--preset", default="table2", help="walking preset (default table2)")
+    add_run_arguments(parser)
     parser.add_argument("--duration", type=float, default=60.0, help="simulated time [s] (default 60)")
-    parser.add_argument("--seed", type=int, default=0, help="terrain and noise seed (default 0)")
-    parser.add_argument(
-        "--T-r", dest="T_r", type=float, default=None, help="adjustment time [s] (default: the preset's)"
-    )
-    add_controller_arguments(parser)
-    parser.add_argument("--no-noise", action="store_true", help="noise-free sensors")
-    parser.add_argument("--stand", action="store_true", help="stand still (step lengths zero)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument(
         "--plot",
@@ -99,23 +121,9 @@ def format_metrics(res) -> str:
 
 
 def run(args) -> int:
-    from ..sim.closed_loop import RunSpec
     from ..sim.closed_loop import run as run_sim
 
-    spec = RunSpec(
-        scheme=args.scheme,
-        terrain=args.terrain,
-        preset=args.preset,
-        duration=args.duration,
-        seed=args.seed,
-        noise=not args.no_noise,
-        T_r=args.T_r,
-        attitude=args.attitude,
-        implementation=args.implementation,
-        walk=not args.stand,
-        variant=args.variant,
-        gains=gains_of(args),
-    )
+    spec = run_spec(args, duration=args.duration)
     res = run_sim(spec, record=bool(args.plot), video=video_spec(args, args.video))
     if args.plot:
         from ..sim.plots import plot_attitudes
