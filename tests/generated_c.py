@@ -33,6 +33,16 @@ def shared_generated(tmp_path_factory, robot, name="hexocp_solvers", registry=No
     return out
 
 
+def load_generated(directory):
+    """The generated C of ``directory`` compiled and loaded (the objects cached with those of
+    ``solvers/``, by source hash); skipped without a C compiler, failed in CI."""
+    from hexocp.embedded import build
+    from hexocp.embedded.loader import load
+
+    need_tool("C compiler", build.find_compiler())
+    return load(directory, cache_dir=build.build_dir(build.default_dir()))
+
+
 def max_error(c_out, ref_out) -> float:
     """Largest min(absolute, relative) error of the C outputs against the reference."""
     worst = 0.0

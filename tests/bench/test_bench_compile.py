@@ -1,12 +1,12 @@
 """benchmarks/bench_compile.py runs to the end and reports every source of solvers/ (at -O0, to be quick)."""
 
-import os
 import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from generated_c import need_tool
 
 from hexocp.embedded.build import default_dir, find_compiler, read_manifest
 
@@ -15,10 +15,7 @@ SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_compile.py"
 
 @pytest.mark.slow
 def test_bench_compile_reports_the_compiler_time_of_every_source():
-    if find_compiler() is None:
-        if os.environ.get("CI"):
-            pytest.fail("no C compiler: .ci/run installs gcc")
-        pytest.skip("no C compiler")
+    need_tool("C compiler", find_compiler())
     out = subprocess.run(
         [sys.executable, str(SCRIPT), "--opt=-O0"], capture_output=True, text=True, timeout=900, check=True
     ).stdout

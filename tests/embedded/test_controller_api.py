@@ -11,13 +11,10 @@ import re
 
 import numpy as np
 import pytest
-from generated_c import need_tool, shared_generated
+from generated_c import load_generated, shared_generated
 
 from hexocp.control.controller import MEMORY, Controller, initial_memory
 from hexocp.control.schemes import CorrectedController, SchemeSpec, initial_extra
-from hexocp.embedded import build
-from hexocp.embedded.build import find_compiler
-from hexocp.embedded.loader import load
 from hexocp.model.layout import PARAMETERS, SENSORS
 from hexocp.presets import VARIANTS, load_preset, preset_names
 
@@ -29,8 +26,7 @@ def generated(tmp_path_factory, robot):
 
 @pytest.fixture(scope="module")
 def lib(generated):
-    need_tool("C compiler", find_compiler())
-    return load(generated, cache_dir=build.build_dir(build.default_dir()))
+    return load_generated(generated)
 
 
 def _sensors(robot, rng, bad=False):

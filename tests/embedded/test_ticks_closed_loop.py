@@ -9,15 +9,12 @@ outputs must equal the recorded ones to 1e-9 (absolute or relative), with the sa
 
 import numpy as np
 import pytest
-from generated_c import need_tool, shared_generated
+from generated_c import load_generated, shared_generated
 
 pytest.importorskip("mujoco", reason="the sim extra (mujoco) is not installed")
 
 from hexocp.control.controller import Controller  # noqa: E402
 from hexocp.control.schemes import CorrectedController, SchemeSpec  # noqa: E402
-from hexocp.embedded import build  # noqa: E402
-from hexocp.embedded.build import find_compiler  # noqa: E402
-from hexocp.embedded.loader import load  # noqa: E402
 from hexocp.model.layout import PARAMETERS  # noqa: E402
 from hexocp.presets import load_preset  # noqa: E402
 from hexocp.sim.simulator import Simulation  # noqa: E402
@@ -42,8 +39,7 @@ TICKS = [
 
 @pytest.fixture(scope="module")
 def c_lib(tmp_path_factory, robot):
-    need_tool("C compiler", find_compiler())
-    return load(shared_generated(tmp_path_factory, robot), cache_dir=build.build_dir(build.default_dir()))
+    return load_generated(shared_generated(tmp_path_factory, robot))
 
 
 def _trace(robot, scheme, attitude, params):
