@@ -49,6 +49,7 @@ def require_tool(name: str) -> str:
             "qemu-aarch64": "qemu-user",
             ARM_CC: "gcc-arm-none-eabi libnewlib-arm-none-eabi",
             ARM_SIZE: "gcc-arm-none-eabi (binutils-arm-none-eabi)",
+            "arm-none-eabi-nm": "gcc-arm-none-eabi (binutils-arm-none-eabi)",
             "clang": "clang",
         }.get(name, name)
         raise CodegenError(f"{name} not found: apt-get install {package}")

@@ -30,7 +30,7 @@ SOLVERS = default_dir()
 CONSTANT = [n for n in template_files.names() if not template_files.is_template(n)]
 TEMPLATES = [n for n in template_files.names() if template_files.is_template(n)]
 #: Constant files that are whole C files, compiled as they are.
-WHOLE = ("fuzz/", "force_qp/")
+WHOLE = ("fuzz/", "force_qp/", "cortex_m7/")
 #: Constant files that are statements of a C test's body (``c_tests/property_<function>.c``).
 STATEMENTS = "c_tests/property_"
 #: Constant files that the others call: pasted before them (never before themselves).
