@@ -24,8 +24,8 @@ _NOT_READ_BY_A_RUN = (
 #: Files of robot_description that reach a run only through its RunSpec (the gains, the seed).
 _DESCRIPTION_NOT_READ = ("tuned", "seeds.toml")
 #: Files of solvers/ that the loaded library is not built from: the build cache, the C tests, the
-#: example, the Cortex-M7 size report.
-_SOLVERS_NOT_READ = ("build", "tests", "example", "sizes.json")
+#: example, the Cortex-M7 size report, the record of the instructions per tick.
+_SOLVERS_NOT_READ = ("build", "tests", "example", "sizes.json", "instructions.json")
 #: Libraries whose versions enter the key: they compute the run.
 KEY_LIBRARIES = ("mujoco", "casadi", "osqp", "numpy", "scipy")
 

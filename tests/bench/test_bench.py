@@ -72,7 +72,8 @@ def test_cli_rejects_unknown_function(capsys):
 @pytest.mark.slow
 def test_full_bench(capsys):
     need_tool("C compiler", find_compiler())
-    assert main(["bench", "--repeat", "5"]) == 0
+    # the instructions per tick (a 60 s trace per scheme): tests/embedded/test_tick_instructions.py
+    assert main(["bench", "--repeat", "5", "--no-ticks"]) == 0
     out = capsys.readouterr().out
     assert all(s.name in out for s in registry.available_specs())
     # the attitude OCP per solve, on the closed-loop workload and on random cold starts
