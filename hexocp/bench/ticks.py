@@ -138,10 +138,10 @@ REPLAY_C = """/* Replays a recorded sensor trace through the typed controller AP
  * start (the memory's t_r is 0 after the tick), the tick's wall time [ns].
  *
  * CANDIDATES (one byte per tick, 1 = count it): run under callgrind with --instr-atstart=no
- * --collect-atstart=no --toggle-collect=hexocp_controller_step, each candidate tick is instrumented
- * alone and dumped as "tick_<k>" (the instructions of that tick only); the others run at full speed.
- * With the byte 2, the instrumentation is left on (run with --instr-atstart=yes). Outside valgrind
- * the client requests do nothing. */
+ * --collect-atstart=no --toggle-collect=hexocp_controller_step, each candidate tick is counted
+ * alone and dumped as "tick_<k>" (the instructions of that tick only). The instrumentation is on
+ * from the first of consecutive candidates to the last; the other ticks run uninstrumented.
+ * Outside valgrind the client requests do nothing. */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <stdlib.h>
@@ -167,7 +167,7 @@ int main(int argc, char **argv) {
   hexocp_sensors_t sensors;
   FILE *in, *out, *cand = NULL;
   long k;
-  int scheme, st, c;
+  int scheme, st, c, next, on = 0;
   if (argc < 4) {
     fprintf(stderr, "usage: %s SCHEME TRACE OUT [CANDIDATES]\\n", argv[0]);
     return 2;
@@ -182,23 +182,31 @@ int main(int argc, char **argv) {
     return 2;
   }
   hexocp_parameters_unpack(par_v, &par);
+  next = cand ? fgetc(cand) : 0;
   for (k = 0; fread(sens_v, sizeof(double), HEXOCP_N_SENSORS, in) == HEXOCP_N_SENSORS; ++k) {
     hexocp_sensors_unpack(sens_v, &sensors);
     if (k == 0 && hexocp_controller_init(&replay_ctl, (hexocp_scheme_t) scheme, &par, &sensors) != 0) {
       fprintf(stderr, "hexocp_controller_init failed for scheme %d\\n", scheme);
       return 1;
     }
-    c = cand ? fgetc(cand) : 0;
-    if (c == 1) CALLGRIND_START_INSTRUMENTATION;
-    if (c == 1 || c == 2) CALLGRIND_ZERO_STATS;
+    c = next == 1;
+    next = cand ? fgetc(cand) : 0;
+    if (c && !on) {
+      CALLGRIND_START_INSTRUMENTATION;
+      on = 1;
+    }
+    if (c) CALLGRIND_ZERO_STATS;
     t0 = replay_now_ns();
     st = hexocp_controller_step(&replay_ctl, &sensors, J);
     t1 = replay_now_ns();
-    if (c == 1 || c == 2) {
+    if (c) {
       sprintf(tag, "tick_%ld", k);
       CALLGRIND_DUMP_STATS_AT(tag);
     }
-    if (c == 1) CALLGRIND_STOP_INSTRUMENTATION;
+    if (on && next != 1) {
+      CALLGRIND_STOP_INSTRUMENTATION;
+      on = 0;
+    }
     if (st & HEXOCP_STATUS_BAD_CALL) {
       fprintf(stderr, "tick %ld: hexocp_controller_step returned BAD_CALL\\n", k);
       return 1;
@@ -233,13 +241,19 @@ TIMED_FRACTION, TIMED_MIN = 0.001, 50
 
 
 def candidates(status: np.ndarray, start: np.ndarray, ns: np.ndarray) -> np.ndarray:
-    """The ticks counted alone: the first, every cycle start, every tick whose status bits differ from
-    the last tick's, and the slowest :data:`TIMED_FRACTION` (at least :data:`TIMED_MIN`) of the
-    native replays (``ns``: the per-tick minimum over :data:`TIMING_RUNS` runs)."""
+    """The ticks counted alone: the first, every cycle start, the first tick of each status value and
+    of each change of status (``(last, this)`` pair), and the slowest :data:`TIMED_FRACTION` (at
+    least :data:`TIMED_MIN`) of the native replays (``ns``: each tick's minimum time over
+    :data:`TIMING_RUNS` runs)."""
     n = len(status)
     mask = start.copy()
     mask[0] = True
-    mask[1:] |= status[1:] != status[:-1]
+    seen = set()
+    for k in range(n):
+        key = (int(status[k - 1]) if k else None, int(status[k]))
+        if key[0] != key[1] and key not in seen:
+            seen.add(key)
+            mask[k] = True
     k = min(n, max(TIMED_MIN, int(TIMED_FRACTION * n)))
     mask[np.argsort(ns, kind="stable")[n - k :]] = True
     return mask
@@ -281,13 +295,13 @@ def count_trace(directory: Path, cache: Path | None, scheme: str, params, sensor
             ns = np.minimum(ns, rows[:, 3])
         status, start = rows[:, 1].astype(np.int64), rows[:, 2] > 0
         mask = np.ones(n, bool) if every_tick else candidates(status, start, ns)
-        (mask.astype(np.uint8) * (2 if every_tick else 1)).tofile(mask_file)
+        mask.astype(np.uint8).tofile(mask_file)
         dumps = tmp / "dumps"
         dumps.mkdir()
         cmd = [
             "valgrind",
             "--tool=callgrind",
-            f"--instr-atstart={'yes' if every_tick else 'no'}",
+            "--instr-atstart=no",
             "--collect-atstart=no",
             "--toggle-collect=hexocp_controller_step",
             "--dump-instr=no",
