@@ -45,6 +45,8 @@ GOALS = {
     "cycle_start": {"WO": 60000, "WF": 60000, "WV": 60000, "WT": 60000, "WFV": 60000, "WFT": 60000},
     "worst": {s.name: 150000 for s in scheme_table.TABLE},
 }
+#: Figures reported but aside in the goals.
+ASIDE = {("WT_OCP", "cycle_start"): "aside"}
 #: A recorded count may grow by this fraction before :func:`check` fails.
 TOLERANCE = 0.10
 #: The record, beside ``solvers/manifest.json`` (which names it).
@@ -403,9 +405,9 @@ def sources_digest(directory=None) -> str:
     """SHA-256 of the ``files`` of ``directory``'s manifest: the C a record was measured on."""
     import hashlib
 
-    from ..embedded.build import read_manifest
+    from ..embedded.build import default_dir, read_manifest
 
-    files = read_manifest(directory)["files"]
+    files = read_manifest(directory if directory is not None else default_dir())["files"]
     return hashlib.sha256(json.dumps(files, sort_keys=True).encode()).hexdigest()
 
 
@@ -500,12 +502,12 @@ def format_table(measured: dict) -> str:
         row = f"{scheme:<8}"
         for f in FIGURES:
             goal = GOALS[f].get(scheme)
-            ratio = f"{r[f] / goal:7.1f}" if goal else f"{'aside':>7}"
-            row += f"{r[f]:>12,}{goal if goal else '-':>9}{ratio}"
+            ratio = f"{r[f] / goal:7.1f}" if goal else f"{ASIDE.get((scheme, f), '-'):>7}"
+            row += f"{r[f]:>12,}" + (f"{goal:>9,}" if goal else f"{'-':>9}") + ratio
         lines.append(row + f"{r['counted']:>9}{r['cycle_starts']:>8}")
     lines.append(
         "counted: the ticks of the trace counted alone (the first, the cycle starts, the status changes, "
-        "the slowest natively); goal: issue 24"
+        "the slowest natively); goal: issue 24 (-: none; aside: the attitude OCP)"
     )
     return "\n".join(lines)
 
