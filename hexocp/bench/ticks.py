@@ -502,7 +502,7 @@ def format_table(measured: dict) -> str:
         row = f"{scheme:<8}"
         for f in FIGURES:
             goal = GOALS[f].get(scheme)
-            ratio = f"{r[f] / goal:7.1f}" if goal else f"{ASIDE.get((scheme, f), '-'):>7}"
+            ratio = f"{r[f] / goal:7.2f}" if goal else f"{ASIDE.get((scheme, f), '-'):>7}"
             row += f"{r[f]:>12,}" + (f"{goal:>9,}" if goal else f"{'-':>9}") + ratio
         lines.append(row + f"{r['counted']:>9}{r['cycle_starts']:>8}")
     lines.append(
