@@ -1,5 +1,6 @@
 """Instructions retired per tick of every scheme (valgrind's callgrind, ``Ir``): reported, recorded
-and checked (issue 24, "Lean ticks"; docs/performance.md, "Instructions per tick").
+and checked (issue 24, "Lean ticks"; docs/performance.md, "Instructions per tick of every
+scheme").
 
 Three figures per scheme (the rows of :data:`hexocp.control.scheme_table.TABLE`), measured side by
 side in one run:
@@ -9,11 +10,13 @@ side in one run:
   :func:`hexocp.bench.functions.count_instructions`);
 * ``cycle_start``: the same tick on its ``cycle_start`` set (the first tick, which starts an
   adjustment cycle: the domain, and for WT_OCP the attitude OCP);
-* ``worst``: the most instructions of any one tick of a closed-loop trace: the C tick in the MuJoCo
+* ``worst``: the most instructions of one tick of a closed-loop trace: the C tick in the MuJoCo
   simulation (:func:`record_trace`, soft ground, sensor noise), its sensors replayed through
-  ``hexocp_controller_init`` / ``hexocp_controller_step`` (``REPLAY_C``) under
-  callgrind, collecting inside ``hexocp_controller_step`` only and dumping after every tick: each
-  tick of the trace is counted alone, none is left out (also ``mean``, the trace's total over its ticks).
+  ``hexocp_controller_init`` / ``hexocp_controller_step`` (:data:`REPLAY_C`) under callgrind, each
+  of the :func:`candidates` counted alone (collection inside ``hexocp_controller_step`` only):
+  the first tick, the cycle starts, the changes of status and the slowest ticks of native replays.
+  A tick outside them is run, not counted: the figure is the worst tick found
+  (``count_trace(..., every_tick=True)`` counts them all, slowly).
 
 The counts depend on the compiler, its flags and the C library (its ``libm``); each record names them
 (:func:`toolchain`). :func:`check` compares fresh counts with the record of ``solvers/``
@@ -492,8 +495,8 @@ def format_table(measured: dict) -> str:
     lines = [
         f"instructions retired per tick (callgrind Ir), {tc['compiler']}, {' '.join(tc['flags'][:1])}, "
         f"{tc.get('valgrind', '')}; {info['cpu']} ({info['cores']} cores)",
-        f"ordinary: tick 500 of the walking trace; cycle start: its first tick; worst: the most of any tick of a "
-        f"{tr['seconds']:g} s closed-loop trace ({tr['terrain']}, seed {tr['seed']}, noise), each counted alone",
+        f"ordinary: tick 500 of the walking trace; cycle start: its first tick; worst: the most of the counted "
+        f"ticks of a {tr['seconds']:g} s closed-loop trace ({tr['terrain']}, seed {tr['seed']}, noise)",
     ]
     head = f"{'scheme':<8}" + "".join(f"{f.replace('_', ' '):>12}{'goal':>9}{'/goal':>7}" for f in FIGURES)
     head += f"{'counted':>9}{'starts':>8}"
