@@ -26,7 +26,8 @@ test: $(STAMP)
 test-slow: $(STAMP)
 	$(PY) -m pytest -q -m slow --durations=10
 
-## the heavy tests (the production attitude-OCP C, about 6 minutes of compilation)
+## the heavy tests (the production attitude-OCP C, about 6 minutes of compilation; the worst tick
+## of every scheme under callgrind, 5-10 minutes)
 test-heavy: $(STAMP)
 	$(PY) -m pytest -q -m heavy
 

@@ -358,8 +358,11 @@ def count_step_cases(directory: Path, cache: Path | None, robot) -> dict[str, di
     }
 
 
-def measure(seconds: float = BENCH_SECONDS, robot=None, directory=None, schemes=None, progress=None) -> dict:
-    """Every scheme's three figures (module docstring), side by side in one run.
+def measure(
+    seconds: float = BENCH_SECONDS, robot=None, directory=None, schemes=None, progress=None, trace: bool = True
+) -> dict:
+    """Every scheme's three figures (module docstring), side by side in one run; with
+    ``trace=False`` the ordinary and cycle-start counts only (no closed-loop trace: a minute, not ten).
 
     Returns:
         ``{"toolchain": ..., "trace": ..., "schemes": {scheme: {"ordinary", "cycle_start", "worst",
@@ -378,6 +381,9 @@ def measure(seconds: float = BENCH_SECONDS, robot=None, directory=None, schemes=
     cases = count_step_cases(directory, cache, robot)
     out = {}
     for scheme in names:
+        if not trace:
+            out[scheme] = {fig: round(cases[scheme][fig]) for fig in ("ordinary", "cycle_start")}
+            continue
         say(f"{scheme}: {seconds:g} s closed-loop trace, replayed under callgrind")
         params, sensors = record_trace(scheme, seconds, robot)
         trace = count_trace(directory, cache, scheme, params, sensors)
@@ -455,7 +461,7 @@ def compare(recorded: dict, measured: dict, tolerance: float = TOLERANCE, digest
         if old is None:
             problems.append(f"{scheme}: no recorded count (record it: hexocp bench --record-instructions)")
             continue
-        for fig in FIGURES:
+        for fig in (f for f in FIGURES if f in fresh):
             if fig not in old:
                 problems.append(f"{scheme} {fig}: no recorded count")
             elif fresh[fig] > old[fig] * (1 + tolerance):
@@ -476,11 +482,12 @@ def compare(recorded: dict, measured: dict, tolerance: float = TOLERANCE, digest
     return problems
 
 
-def check(directory=None, robot=None, progress=None) -> tuple[list[str], dict]:
-    """Measure every scheme on the record's trace and :func:`compare`: ``(failures, measured)``."""
+def check(directory=None, robot=None, progress=None, trace: bool = True) -> tuple[list[str], dict]:
+    """Measure every scheme on the record's trace and :func:`compare`: ``(failures, measured)``;
+    with ``trace=False`` the ordinary and cycle-start ticks only."""
     recorded = load_record(directory)
     seconds = float(recorded.get("trace", {}).get("seconds", CHECK_SECONDS))
-    measured = measure(seconds, robot, directory, progress=progress)
+    measured = measure(seconds, robot, directory, progress=progress, trace=trace)
     missing = [s.name for s in scheme_table.TABLE if s.name not in recorded.get("schemes", {})]
     problems = compare(recorded, measured, digest=sources_digest(directory))
     return problems + [f"{s}: not in the record" for s in missing if s not in measured["schemes"]], measured

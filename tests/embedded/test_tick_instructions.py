@@ -85,14 +85,30 @@ def test_the_candidates_cover_starts_status_changes_and_the_slowest():
     assert mask.sum() <= 2 + 2 + 2 + ticks.TIMED_MIN + 1
 
 
-@pytest.mark.slow
-def test_every_tick_within_its_recorded_count(committed):
-    """Measure every scheme again (ordinary, cycle start, worst of the check's trace) and compare."""
-    pytest.importorskip("mujoco", reason="the sim extra (mujoco) is not installed")
-    need_tool("C compiler", find_compiler())
+def _check(trace: bool):
     import shutil
 
+    need_tool("C compiler", find_compiler())
     need_tool("valgrind", shutil.which("valgrind"))
-    problems, measured = ticks.check()
+    problems, measured = ticks.check(trace=trace)
     assert sorted(measured["schemes"]) == sorted(SCHEMES)
+    figures = ticks.FIGURES if trace else ("ordinary", "cycle_start")
+    for r in measured["schemes"].values():
+        assert set(figures) <= set(r) and (trace or "worst" not in r), r
+    return problems, measured
+
+
+@pytest.mark.slow
+def test_every_ordinary_and_cycle_start_tick_within_its_recorded_count(committed):
+    """Measure every scheme's ordinary and cycle-start ticks again and compare (CI: about a minute)."""
+    problems, measured = _check(trace=False)
+    assert not problems, "\n".join(problems) + "\n" + json.dumps(measured["schemes"])
+
+
+@pytest.mark.heavy
+def test_every_tick_within_its_recorded_count(committed):
+    """Measure every scheme again (ordinary, cycle start, worst of the check's trace) and compare
+    (about 5-10 minutes on 2 cores: ``make test-heavy``, not in CI)."""
+    pytest.importorskip("mujoco", reason="the sim extra (mujoco) is not installed")
+    problems, measured = _check(trace=True)
     assert not problems, "\n".join(problems) + "\n" + ticks.format_table(measured)
