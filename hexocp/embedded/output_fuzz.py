@@ -16,8 +16,8 @@ def fuzz_harness() -> str:
     libFuzzer, a program that runs the input files given to it and prints the status bits reached).
 
     An input picks a scheme and a start (a fresh controller, whose first tick starts an adjustment
-    cycle, or a copy of one taken a few ticks into the nominal walk when the harness starts), 1 to
-    16 ticks, and hostile calls (memory entries overwritten, a bad call, a parameter changed
+    cycle, or a copy of one taken a few ticks into the nominal walk when the harness starts), 1 or
+    2 ticks (8 or 16 one time in 16), and hostile calls (memory entries overwritten, a bad call, a parameter changed
     between ticks). Each double of the parameters and sensors is raw bits (NaN, inf, subnormal,
     huge), a power-of-two multiple of its base, or a bounded change of it, so that the fuzzer
     reaches both the guards and the ordinary paths. It aborts (a crash for libFuzzer) when a target

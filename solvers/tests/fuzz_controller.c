@@ -13,8 +13,9 @@
  *   byte 0   the scheme (modulo HEXOCP_N_SCHEMES);
  *   byte 1   the start: bits 0-1 START_* (a fresh controller, whose first tick starts an adjustment
  *            cycle from the fuzzed sensors, or a copy of one a few ticks into the nominal walk),
- *            bit 2 the rules of the variant "paper" instead of "hexocp" (fresh starts), bits 3-4
- *            the ticks - 1 (1 to 4), bits 5-7 all set: four times as many (4 to 16);
+ *            bit 2 the rules of the variant "paper" instead of "hexocp" (fresh starts), bit 3 two
+ *            ticks instead of one, bits 4-7 all set: eight times as many (8 or 16 ticks; 2.2 on
+ *            average: the starts give the state of a walk, so that most inputs need few ticks);
  *   byte 2   hostile calls: bit 0 overwrite memory entries before the first tick, bit 1 one bad
  *            call (NULL pointers, an unknown scheme, an uninitialised controller) that must return
  *            HEXOCP_STATUS_BAD_CALL and change nothing, bit 2 change a parameter between ticks;
@@ -239,7 +240,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   input_size = size;
   scheme = (hexocp_scheme_t) (data[0] % HEXOCP_N_SCHEMES);
   start = data[1] & 3;
-  ticks = (1 + ((data[1] >> 3) & 3)) * ((data[1] >> 5) == 7 ? 4 : 1);
+  ticks = (1 + ((data[1] >> 3) & 1)) * ((data[1] >> 4) == 15 ? 8 : 1);
   hostile = data[2];
   in.p = data + 3;
   in.n = size - 3;
