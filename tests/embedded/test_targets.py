@@ -6,7 +6,9 @@
   toolchain gives for the committed sources;
 * clang with -fsanitize=address,undefined: the C tests and the example run clean;
 * libFuzzer: ``tests/fuzz_controller.c`` drives ``hexocp_controller_step`` of every scheme for
-  ``$HEXOCP_FUZZ_SECONDS`` (default 60 s) without a crash, a sanitizer report or a non-finite target.
+  ``$HEXOCP_FUZZ_RUNS`` inputs (default 60,000; at most ``$HEXOCP_FUZZ_SECONDS``, default 120 s),
+  from the seed corpus ``tests/embedded/fuzz_corpus/``, without a crash, a sanitizer report, a
+  non-finite target, an unknown status bit or a bad call that is not refused.
 
 All slow; a missing tool skips locally and fails in CI (``$CI`` set).
 """
@@ -16,6 +18,7 @@ import os
 import re
 import shutil
 import subprocess
+from pathlib import Path
 
 import pytest
 from generated_c import need_tool
@@ -23,9 +26,17 @@ from generated_c import need_tool
 from hexocp.embedded import build, targets
 from hexocp.embedded.build import default_dir
 
-#: Seconds of fuzzing.
-FUZZ_SECONDS = int(os.environ.get("HEXOCP_FUZZ_SECONDS", "60"))
+#: Inputs of the fuzz run, and its time limit [s] (it fails when the inputs do not fit in it).
+FUZZ_RUNS = int(os.environ.get("HEXOCP_FUZZ_RUNS", "60000"))
+FUZZ_SECONDS = int(os.environ.get("HEXOCP_FUZZ_SECONDS", "120"))
 SANITIZE = ("-fsanitize=address,undefined", "-fno-sanitize-recover=undefined", "-fno-omit-frame-pointer", "-g")
+#: The fuzz build: every source instrumented for libFuzzer's coverage, but without trace-cmp (its
+#: calls in OSQP's loops cost more than the ticks; docs/embedded.md, "libFuzzer figures").
+FUZZ_FLAGS = (*SANITIZE, "-fsanitize=fuzzer-no-link", "-fno-sanitize-coverage=trace-cmp")
+#: libFuzzer's options: the entropic scheduler off (its bookkeeping of the features of a tick
+#: cost more than the tick), inputs of up to 512 bytes from the start.
+FUZZ_OPTIONS = ("-entropic=0", "-len_control=0", "-max_len=512")
+SEED_CORPUS = Path(__file__).parent / "fuzz_corpus"
 
 
 def _tool(name):
@@ -71,10 +82,10 @@ def test_cortex_m7_sizes_are_the_committed_ones(solvers, cache):
     assert committed == text, "solvers/sizes.json is stale: run `hexocp codegen --sizes`"
 
 
-def _sanitized(solvers, cache, programs, flags, link=()):
+def _sanitized(solvers, cache, programs, flags, link=(), opt="-O1"):
     clang = _tool("clang")
     return targets.build_programs(
-        solvers, cache / "clang-sanitize", [clang], opt="-O1", flags=flags, link=link, programs=programs
+        solvers, cache / "clang-sanitize", [clang], opt=opt, flags=flags, link=link, programs=programs
     )
 
 
@@ -91,21 +102,24 @@ def test_c_tests_and_example_run_clean_under_asan_and_ubsan(solvers, cache):
 
 @pytest.mark.slow
 def test_libfuzzer_drives_every_scheme_without_a_finding(solvers, cache, tmp_path):
-    flags = (*SANITIZE, "-fsanitize=fuzzer-no-link")
-    exes = _sanitized(solvers, cache, ("tests/fuzz_controller.c",), flags, link=("-fsanitize=fuzzer",))
+    exes = _sanitized(solvers, cache, ("tests/fuzz_controller.c",), FUZZ_FLAGS, link=("-fsanitize=fuzzer",))
     exe = exes["tests/fuzz_controller.c"]
-    corpus = tmp_path / "corpus"
+    corpus = tmp_path / "corpus"  # the new inputs; the seeds are read from SEED_CORPUS
     corpus.mkdir()
+    seeds = len(list(SEED_CORPUS.iterdir()))
     proc = subprocess.run(
-        [str(exe), f"-max_total_time={FUZZ_SECONDS}", "-print_final_stats=1", "-max_len=4096", str(corpus)],
+        [str(exe), *FUZZ_OPTIONS, f"-runs={FUZZ_RUNS}", f"-max_total_time={FUZZ_SECONDS}", "-print_final_stats=1",
+         str(corpus), str(SEED_CORPUS)],
         capture_output=True,
         text=True,
         timeout=FUZZ_SECONDS + 600,
         cwd=tmp_path,
-    )
+    )  # fmt: skip
     log = proc.stdout + proc.stderr
     assert proc.returncode == 0, log[-4000:]
     runs = int(re.search(r"stat::number_of_executed_units:\s+(\d+)", log).group(1))
     rate = int(re.search(r"stat::average_exec_per_sec:\s+(\d+)", log).group(1))
-    print(f"\nlibFuzzer: {runs} executions in {FUZZ_SECONDS} s, {rate} per second")
-    assert runs > 10 * FUZZ_SECONDS  # it ran (the OCP scheme's cycle starts are the slowest inputs)
+    print(f"\nlibFuzzer: {runs} executions ({seeds} seeds), {rate} per second")
+    loaded = re.search(r"INFO: seed corpus: files: (\d+)", log)
+    assert loaded and int(loaded.group(1)) == seeds, log[:4000]  # it started from every seed
+    assert runs >= FUZZ_RUNS, f"{runs} of {FUZZ_RUNS} inputs in {FUZZ_SECONDS} s ({rate} per second)"
