@@ -17,11 +17,12 @@ def fuzz_harness() -> str:
 
     An input picks a scheme and a start (a fresh controller, whose first tick starts an adjustment
     cycle, or a copy of one taken a few ticks into the nominal walk when the harness starts), 1 or
-    2 ticks (8 or 16 one time in 16), and hostile calls (memory entries overwritten, a bad call, a parameter changed
-    between ticks). Each double of the parameters and sensors is raw bits (NaN, inf, subnormal,
-    huge), a power-of-two multiple of its base, or a bounded change of it, so that the fuzzer
-    reaches both the guards and the ordinary paths. It aborts (a crash for libFuzzer) when a target
-    is not finite, a status has a bit that the header does not name, or a bad call is not refused.
+    2 ticks (4 or 8 one time in 16), hostile calls (memory entries overwritten, a bad call, a
+    parameter changed between ticks) and up to 15 parameters changed. Each double of the parameters
+    and sensors is raw bits (NaN, inf, subnormal, huge), a power-of-two multiple of its base, or a
+    bounded change of it, so that the fuzzer reaches both the guards and the ordinary paths. It
+    aborts (a crash for libFuzzer) when a target is not finite, a status has a bit that the header
+    does not name, or a bad call is not refused.
     """
     return constant("fuzz/fuzz_controller.c")
 

@@ -14,12 +14,16 @@
  *   byte 1   the start: bits 0-1 START_* (a fresh controller, whose first tick starts an adjustment
  *            cycle from the fuzzed sensors, or a copy of one a few ticks into the nominal walk),
  *            bit 2 the rules of the variant "paper" instead of "hexocp" (fresh starts), bit 3 two
- *            ticks instead of one, bits 4-7 all set: eight times as many (8 or 16 ticks; 2.2 on
+ *            ticks instead of one, bits 4-7 all set: four times as many (4 or 8 ticks; 1.8 on
  *            average: the starts give the state of a walk, so that most inputs need few ticks);
  *   byte 2   hostile calls: bit 0 overwrite memory entries before the first tick, bit 1 one bad
  *            call (NULL pointers, an unknown scheme, an uninitialised controller) that must return
  *            HEXOCP_STATUS_BAD_CALL and change nothing, bit 2 change a parameter between ticks;
- *   then the 54 parameters, then the 45 sensors of each tick, one value after the other (value()).
+ *   byte 3   the number of parameters changed (its low 4 bits, 0 to 15), each then an index byte
+ *            (modulo HEXOCP_N_PARAMETERS) and a value(): few of the 54 at once, so that most
+ *            inputs walk with mostly sane gains (a force QP of absurd gains runs to OSQP's
+ *            iteration cap, the slowest tick there is);
+ *   then the 45 sensors of each tick, one value after the other (value()).
  * Where the input runs out, a value is its base: the preset, and the sensors of the world below
  * (measure(): the joints are the last targets, the feet carry the weight). It aborts (a crash for
  * libFuzzer) on a target that is not finite, a status bit that hexocp_controller.h does not name,
@@ -240,7 +244,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   input_size = size;
   scheme = (hexocp_scheme_t) (data[0] % HEXOCP_N_SCHEMES);
   start = data[1] & 3;
-  ticks = (1 + ((data[1] >> 3) & 1)) * ((data[1] >> 4) == 15 ? 8 : 1);
+  ticks = (1 + ((data[1] >> 3) & 1)) * ((data[1] >> 4) == 15 ? 4 : 1);
   hostile = data[2];
   in.p = data + 3;
   in.n = size - 3;
@@ -250,8 +254,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   } else {
     par = snapshot[scheme][start].ctl.parameters;
   }
-  hexocp_parameters_pack(&par, v0);
-  fill(v, v0, HEXOCP_N_PARAMETERS, 0.5, &in);
+  hexocp_parameters_pack(&par, v);
+  k = next_byte(&in);
+  for (k = k < 0 ? 0 : k & 15; k > 0; --k) {
+    int at = next_byte(&in);
+    at = (at < 0 ? 0 : at) % HEXOCP_N_PARAMETERS;
+    v[at] = value(&in, v[at], 0.5 * (v[at] != 0 ? (v[at] > 0 ? v[at] : -v[at]) : 1.0));
+  }
   hexocp_parameters_unpack(v, &par);
   s = snapshot[scheme][start].sensors;
   if (start == START_FRESH) {
