@@ -70,7 +70,7 @@ def test_the_bits_are_those_of_the_header():
 def test_the_corpus_is_small():
     files = sorted(CORPUS.iterdir())
     assert 50 <= len(files) <= 2000
-    assert sum(p.stat().st_size for p in files) < 400 * 1024
+    assert sum(p.stat().st_size for p in files) < 400 * 1024  # a few hundred KB at most
 
 
 @pytest.fixture(scope="module")
