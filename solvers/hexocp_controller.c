@@ -311,7 +311,30 @@ int hexocp_controller_step(hexocp_controller_t* ctl, const hexocp_sensors_t* sen
     memcpy(J_target, ctl->memory + HEXOCP_MEMORY_J_cmd, sizeof ctl->J_target);
     return HEXOCP_STATUS_BAD_CALL;
   }
-  memcpy(ctl->memory, ctl->memory_next, (size_t) n * sizeof(double));
+  if (!(ctl->status >= 0.0 && ctl->status < (double) HEXOCP_STATUS_BAD_CALL &&
+        (double) (int) ctl->status == ctl->status)) {
+    hexocp_scheme_t scheme = ctl->scheme;
+    int restart_qp = scheme == HEXOCP_SCHEME_WF || scheme == HEXOCP_SCHEME_WFT || scheme == HEXOCP_SCHEME_WFV;
+    /* a status that is no set of the tick's bits: the memory held a finite but absurd entry that
+       its check (a finite sum) lets through, such as a cycle_status of 1e159 that the status adds.
+       Restart the memory from the measured sensors, as hexocp_controller_init does, and command
+       the joints it holds (the measured ones, or J_nominal where they are not finite). */
+    memset(ctl->memory, 0, sizeof ctl->memory);
+    ctl->arg[0] = ctl->sensors;
+    ctl->res[0] = ctl->memory;
+    ctl->res[1] = ctl->memory + HEXOCP_N_MEMORY_BASE;
+    if (hexocp_initial_memory(ctl->arg, ctl->res, ctl->iw, ctl->w, 0)) { /* a broken build */
+      static const double J_nominal[18] = HEXOCP_J_NOMINAL;
+      ctl->initialized = 0;
+      memcpy(J_target, J_nominal, sizeof J_nominal);
+      return HEXOCP_STATUS_BAD_CALL;
+    }
+    memcpy(ctl->J_target, ctl->memory + HEXOCP_MEMORY_J_cmd, sizeof ctl->J_target);
+    if (restart_qp) hexocp_force_qp_init(&ctl->force_qp);
+    ctl->status = HEXOCP_STATUS_MEMORY_INVALID;
+  } else {
+    memcpy(ctl->memory, ctl->memory_next, (size_t) n * sizeof(double));
+  }
   memcpy(J_target, ctl->J_target, sizeof ctl->J_target);
   ctl->ticks += 1;
   return (int) ctl->status;

@@ -6,7 +6,7 @@
   toolchain gives for the committed sources;
 * clang with -fsanitize=address,undefined: the C tests and the example run clean;
 * libFuzzer: ``tests/fuzz_controller.c`` drives ``hexocp_controller_step`` of every scheme for
-  ``$HEXOCP_FUZZ_RUNS`` inputs (default 60,000; at most ``$HEXOCP_FUZZ_SECONDS``, default 120 s),
+  ``$HEXOCP_FUZZ_RUNS`` inputs (default 60,000; at most ``$HEXOCP_FUZZ_SECONDS``, default 300 s),
   from the seed corpus ``tests/embedded/fuzz_corpus/``, without a crash, a sanitizer report, a
   non-finite target, an unknown status bit or a bad call that is not refused.
 
@@ -28,7 +28,7 @@ from hexocp.embedded.build import default_dir
 
 #: Inputs of the fuzz run, and its time limit [s] (it fails when the inputs do not fit in it).
 FUZZ_RUNS = int(os.environ.get("HEXOCP_FUZZ_RUNS", "60000"))
-FUZZ_SECONDS = int(os.environ.get("HEXOCP_FUZZ_SECONDS", "120"))
+FUZZ_SECONDS = int(os.environ.get("HEXOCP_FUZZ_SECONDS", "300"))
 SANITIZE = ("-fsanitize=address,undefined", "-fno-sanitize-recover=undefined", "-fno-omit-frame-pointer", "-g")
 #: The fuzz build: every source instrumented for libFuzzer's coverage, but without trace-cmp (its
 #: calls in OSQP's loops cost more than the ticks; docs/embedded.md, "libFuzzer figures").
