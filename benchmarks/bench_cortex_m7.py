@@ -26,7 +26,7 @@ def main(argv=None) -> int:
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     args = parser.parse_args(argv)
     robot = load_robot()
-    recordings = [bench.record(robot, s, a, args.seconds, args.terrain, args.seed) for _, s, a in bench.SCHEMES]
+    recordings = [bench.record(robot, s, args.seconds, args.terrain, args.seed) for s in bench.SCHEMES]
     with tempfile.TemporaryDirectory(prefix="hexocp-m7-") as tmp:
         rep = bench.replay(recordings, tmp)
     rows = bench.summary(recordings, rep)

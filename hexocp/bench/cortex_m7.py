@@ -26,16 +26,8 @@ import numpy as np
 from ..embedded import cortex_m7
 from ..embedded.build import build_dir, default_dir
 
-#: (API scheme, RunSpec scheme, Stage 1 mode): every scheme of ``hexocp_scheme_t``.
-SCHEMES = (
-    ("WO", "WO", "paper"),
-    ("WF", "WF", "paper"),
-    ("WV", "WV", "paper"),
-    ("WT", "WT", "paper"),
-    ("WFV", "WFV", "paper"),
-    ("WFT", "WFT", "paper"),
-    ("WT_OCP", "WT", "ocp"),
-)
+#: Every scheme of ``hexocp_scheme_t``, in its order (the rows of the scheme table).
+SCHEMES = cortex_m7.API_SCHEMES
 
 
 @dataclass(frozen=True)
@@ -53,20 +45,31 @@ class Recording:
     cycle_start: np.ndarray
 
 
-def record(robot, scheme: str, attitude: str, seconds: float, terrain: str = "soft", seed: int = 0) -> Recording:
-    """The closed loop of ``scheme`` (Table 2 preset, the hexocp variant, sensor noise) for
-    ``seconds`` of simulated time, with the scheme's generated C tick."""
+def record(robot, scheme: str, seconds: float, terrain: str = "soft", seed: int = 0) -> Recording:
+    """The closed loop of ``scheme`` (a row of the scheme table, ``WT_OCP`` included; Table 2
+    preset, the hexocp variant, sensor noise) for ``seconds`` of simulated time, with the scheme's
+    generated C tick."""
+    from ..control import scheme_table
     from ..control.controller import MEMORY
     from ..sim.closed_loop import RunSpec, make_controller, parameter_vector
     from ..sim.simulator import Simulation
 
-    spec = RunSpec(scheme=scheme, attitude=attitude, implementation="c", duration=seconds, terrain=terrain, seed=seed)
+    info = scheme_table.row(scheme)
+    spec = RunSpec(
+        scheme=info.base_name,
+        attitude=info.stage1,
+        implementation="c",
+        duration=max(seconds, 2.5),  # the spec's metrics window, unused here: any valid one
+        settle_time=min(2.0, seconds / 2),
+        terrain=terrain,
+        seed=seed,
+    )
     ctl, impl = make_controller(robot, spec)
     if impl != "c":
         raise RuntimeError(f"{scheme}: the simulation runs the {impl} tick, not the generated C")
     t_r = MEMORY.slice("t_r").start
-    sim = Simulation(robot, terrain=terrain, seed=seed, noise=True)
-    n = int(round(seconds * 1000))
+    sim = Simulation(robot, terrain=terrain, seed=seed, noise=True, record=False)
+    n = int(round(seconds / sim.dt))
     sensors, targets, starts = np.empty((n, sim.sensors().size)), np.empty((n, 18)), np.zeros(n, dtype=bool)
     y = sim.sensors()
     for k in range(n):
@@ -76,16 +79,9 @@ def record(robot, scheme: str, attitude: str, seconds: float, terrain: str = "so
         starts[k] = ctl.memory[t_r] == 0.0
         sim.step(J)
         if sim.fell:
-            raise RuntimeError(f"{scheme} ({attitude}) fell at tick {k} on {terrain} seed {seed}")
+            raise RuntimeError(f"{scheme} fell at tick {k} on {terrain} seed {seed}")
         y = sim.sensors()
-    return Recording(cortex_m7.Run(_api(scheme, attitude), parameter_vector(spec), sensors), targets, starts)
-
-
-def _api(scheme: str, attitude: str) -> str:
-    for api, s, a in SCHEMES:
-        if (s, a) == (scheme, attitude):
-            return api
-    raise ValueError(f"no API scheme for {scheme} with Stage 1 {attitude!r}")
+    return Recording(cortex_m7.Run(scheme, parameter_vector(spec), sensors), targets, starts)
 
 
 @dataclass(frozen=True)

@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from ..control import scheme_table
+from ..embedded.cortex_m7 import API_SCHEMES
 from ..exceptions import CodegenError
 
 #: The figures of a scheme, in table order.
@@ -99,35 +100,16 @@ def toolchain() -> dict:
 
 def record_trace(scheme: str, seconds: float, robot=None, seed: int = SEED, terrain: str = TERRAIN):
     """A closed-loop run of the C tick of ``scheme`` (a row of the scheme table, ``WT_OCP`` included)
-    in the MuJoCo simulation: ``(parameters (54,), sensors (n, 45))``, the sensors of every tick."""
+    in the MuJoCo simulation (:func:`hexocp.bench.cortex_m7.record`): ``(parameters (54,), sensors
+    (n, 45))``, the sensors of every tick."""
     from ..model.robot import load_robot
-    from ..sim.closed_loop import RunSpec, make_controller, parameter_vector
-    from ..sim.simulator import Simulation
+    from .cortex_m7 import record
 
-    robot = robot or load_robot()
-    info = scheme_table.row(scheme)
-    spec = RunSpec(
-        scheme=info.base_name,
-        attitude=info.stage1,
-        terrain=terrain,
-        seed=seed,
-        duration=max(seconds, 2.5),
-        settle_time=min(2.0, seconds / 2),
-        implementation="c",
-    )
-    ctl, _ = make_controller(robot, spec)
-    params = parameter_vector(spec)
-    sim = Simulation(robot, terrain=terrain, seed=seed, noise=True, record=False)
-    n = int(round(seconds / sim.dt))
-    sensors = np.empty((n, sim.sensors().size))
-    y = sim.sensors()
-    for k in range(n):
-        sensors[k] = y
-        sim.step(ctl.step(y))
-        if sim.fell:
-            raise CodegenError(f"{scheme}: the robot fell at tick {k} of the closed-loop trace")
-        y = sim.sensors()
-    return params, sensors
+    try:
+        rec = record(robot or load_robot(), scheme, seconds, terrain, seed)
+    except RuntimeError as exc:
+        raise CodegenError(f"the closed-loop trace: {exc}") from exc
+    return rec.run.parameters, rec.run.sensors
 
 
 #: The replay program (compiled with the strict flags against the library; the valgrind client
@@ -284,7 +266,7 @@ def count_trace(directory: Path, cache: Path | None, scheme: str, params, sensor
     """
     if shutil.which("valgrind") is None:
         raise CodegenError("valgrind not found: apt-get install valgrind (for the instruction counts)")
-    value = [s.name for s in scheme_table.TABLE].index(scheme)
+    value = API_SCHEMES.index(scheme)  # its hexocp_scheme_t
     n = len(sensors)
     with tempfile.TemporaryDirectory(prefix="hexocp-replay-") as tmp:
         tmp = Path(tmp)

@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..control import scheme_table
 from ..exceptions import CodegenError
 from ..model.layout import PARAMETERS, SENSORS
 from .build import build_dir, build_static, include_dirs, require_compiler, run_compiler
@@ -46,8 +47,9 @@ MACHINE = "mps2-an500"
 QEMU_OPTIONS = ("-nographic", "-monitor", "none", "-serial", "none", "-semihosting-config", "enable=on,target=native")
 #: The link: no C library start-up file (startup.c replaces it), newlib with semihosting (rdimon).
 M7_LINK = ("-nostartfiles", "--specs=rdimon.specs", "-Wl,--gc-sections")
-#: The scheme numbers of ``hexocp_scheme_t`` (hexocp_controller.h).
-API_SCHEMES = ("WO", "WF", "WV", "WT", "WFV", "WFT", "WT_OCP")
+#: The schemes in the order of their numbers in ``hexocp_scheme_t`` (hexocp_controller.h): the
+#: rows of the scheme table.
+API_SCHEMES = tuple(s.name for s in scheme_table.TABLE)
 #: The files of the replay, in its working directory.
 TRACE_FILE, OUTPUT_FILE, COUNT_FILE = "trace.bin", "replay.bin", "insn_count.txt"
 

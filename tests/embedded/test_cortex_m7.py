@@ -35,7 +35,7 @@ def test_the_m7_replay_equals_the_host_and_the_simulation_and_counts_its_instruc
         from hexocp.bench import cortex_m7 as bench
     except ImportError as exc:  # the sim extra (MuJoCo)
         need_tool(f"mujoco ({exc})", None)
-    recordings = [bench.record(robot, scheme, attitude, DURATION) for _, scheme, attitude in bench.SCHEMES]
+    recordings = [bench.record(robot, scheme, DURATION) for scheme in bench.SCHEMES]
     rep = bench.replay(recordings, tmp_path)
     rows = bench.summary(recordings, rep)
     print("\n" + bench.format_table(rows, rep))
