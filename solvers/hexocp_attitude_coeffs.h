@@ -34,7 +34,7 @@ int hexocp_attitude_coeffs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define hexocp_attitude_coeffs_SZ_ARG 5
 #define hexocp_attitude_coeffs_SZ_RES 1
 #define hexocp_attitude_coeffs_SZ_IW 0
-#define hexocp_attitude_coeffs_SZ_W 25
+#define hexocp_attitude_coeffs_SZ_W 0
 void hexocp_attitude_coeffs_casadi_version(int* major, int* minor, int* patch);
 int hexocp_attitude_coeffs_casadi_int_size(void);
 int hexocp_attitude_coeffs_casadi_real_size(void);

@@ -34,7 +34,7 @@ int hexocp_attitude_eval_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casa
 #define hexocp_attitude_eval_SZ_ARG 2
 #define hexocp_attitude_eval_SZ_RES 3
 #define hexocp_attitude_eval_SZ_IW 0
-#define hexocp_attitude_eval_SZ_W 47
+#define hexocp_attitude_eval_SZ_W 0
 void hexocp_attitude_eval_casadi_version(int* major, int* minor, int* patch);
 int hexocp_attitude_eval_casadi_int_size(void);
 int hexocp_attitude_eval_casadi_real_size(void);

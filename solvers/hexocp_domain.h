@@ -34,7 +34,7 @@ int hexocp_domain_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int 
 #define hexocp_domain_SZ_ARG 17
 #define hexocp_domain_SZ_RES 8
 #define hexocp_domain_SZ_IW 0
-#define hexocp_domain_SZ_W 462
+#define hexocp_domain_SZ_W 431
 void hexocp_domain_casadi_version(int* major, int* minor, int* patch);
 int hexocp_domain_casadi_int_size(void);
 int hexocp_domain_casadi_real_size(void);

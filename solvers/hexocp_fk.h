@@ -34,7 +34,7 @@ int hexocp_fk_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_
 #define hexocp_fk_SZ_ARG 1
 #define hexocp_fk_SZ_RES 1
 #define hexocp_fk_SZ_IW 0
-#define hexocp_fk_SZ_W 13
+#define hexocp_fk_SZ_W 0
 void hexocp_fk_casadi_version(int* major, int* minor, int* patch);
 int hexocp_fk_casadi_int_size(void);
 int hexocp_fk_casadi_real_size(void);

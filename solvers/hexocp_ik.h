@@ -34,7 +34,7 @@ int hexocp_ik_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_
 #define hexocp_ik_SZ_ARG 1
 #define hexocp_ik_SZ_RES 2
 #define hexocp_ik_SZ_IW 0
-#define hexocp_ik_SZ_W 41
+#define hexocp_ik_SZ_W 0
 void hexocp_ik_casadi_version(int* major, int* minor, int* patch);
 int hexocp_ik_casadi_int_size(void);
 int hexocp_ik_casadi_real_size(void);

@@ -34,7 +34,7 @@ int hexocp_initial_memory_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, cas
 #define hexocp_initial_memory_SZ_ARG 1
 #define hexocp_initial_memory_SZ_RES 2
 #define hexocp_initial_memory_SZ_IW 0
-#define hexocp_initial_memory_SZ_W 25
+#define hexocp_initial_memory_SZ_W 0
 void hexocp_initial_memory_casadi_version(int* major, int* minor, int* patch);
 int hexocp_initial_memory_casadi_int_size(void);
 int hexocp_initial_memory_casadi_real_size(void);

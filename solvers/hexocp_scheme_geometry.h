@@ -34,7 +34,7 @@ int hexocp_scheme_geometry_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define hexocp_scheme_geometry_SZ_ARG 4
 #define hexocp_scheme_geometry_SZ_RES 2
 #define hexocp_scheme_geometry_SZ_IW 0
-#define hexocp_scheme_geometry_SZ_W 74
+#define hexocp_scheme_geometry_SZ_W 0
 void hexocp_scheme_geometry_casadi_version(int* major, int* minor, int* patch);
 int hexocp_scheme_geometry_casadi_int_size(void);
 int hexocp_scheme_geometry_casadi_real_size(void);

@@ -34,7 +34,7 @@ int hexocp_scheme_merge_flags_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
 #define hexocp_scheme_merge_flags_SZ_ARG 7
 #define hexocp_scheme_merge_flags_SZ_RES 3
 #define hexocp_scheme_merge_flags_SZ_IW 0
-#define hexocp_scheme_merge_flags_SZ_W 27
+#define hexocp_scheme_merge_flags_SZ_W 0
 void hexocp_scheme_merge_flags_casadi_version(int* major, int* minor, int* patch);
 int hexocp_scheme_merge_flags_casadi_int_size(void);
 int hexocp_scheme_merge_flags_casadi_real_size(void);

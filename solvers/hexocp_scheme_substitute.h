@@ -34,7 +34,7 @@ int hexocp_scheme_substitute_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
 #define hexocp_scheme_substitute_SZ_ARG 4
 #define hexocp_scheme_substitute_SZ_RES 1
 #define hexocp_scheme_substitute_SZ_IW 0
-#define hexocp_scheme_substitute_SZ_W 13
+#define hexocp_scheme_substitute_SZ_W 0
 void hexocp_scheme_substitute_casadi_version(int* major, int* minor, int* patch);
 int hexocp_scheme_substitute_casadi_int_size(void);
 int hexocp_scheme_substitute_casadi_real_size(void);

@@ -34,7 +34,7 @@ int hexocp_slope_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *
 #define hexocp_slope_SZ_ARG 3
 #define hexocp_slope_SZ_RES 2
 #define hexocp_slope_SZ_IW 0
-#define hexocp_slope_SZ_W 45
+#define hexocp_slope_SZ_W 0
 void hexocp_slope_casadi_version(int* major, int* minor, int* patch);
 int hexocp_slope_casadi_int_size(void);
 int hexocp_slope_casadi_real_size(void);

@@ -19,6 +19,8 @@ extern "C" {
 #endif
 
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
 
 #ifndef casadi_real
 #define casadi_real double
@@ -80,11 +82,20 @@ extern "C" {
   #endif
 #endif
 
+/* hexocp: the C library's bulk copy for CasADi's element loop (the same values) when the two
+   vectors do not overlap, the loop else; never inlined */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
 void casadi_copy(const casadi_real* x, casadi_int n, casadi_real* y) {
   casadi_int i;
   if (y) {
     if (x) {
-      for (i=0; i<n; ++i) *y++ = *x++;
+      if ((uintptr_t) (x + n) <= (uintptr_t) y || (uintptr_t) (y + n) <= (uintptr_t) x) {
+        if (n > 0) memcpy(y, x, (size_t) n * sizeof(casadi_real));
+      } else if (x != y) {
+        for (i=0; i<n; ++i) *y++ = *x++;
+      }
     } else {
       for (i=0; i<n; ++i) *y++ = 0.;
     }

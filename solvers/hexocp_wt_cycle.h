@@ -34,7 +34,7 @@ int hexocp_wt_cycle_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_in
 #define hexocp_wt_cycle_SZ_ARG 25
 #define hexocp_wt_cycle_SZ_RES 33
 #define hexocp_wt_cycle_SZ_IW 0
-#define hexocp_wt_cycle_SZ_W 734
+#define hexocp_wt_cycle_SZ_W 555
 void hexocp_wt_cycle_casadi_version(int* major, int* minor, int* patch);
 int hexocp_wt_cycle_casadi_int_size(void);
 int hexocp_wt_cycle_casadi_real_size(void);

@@ -34,7 +34,7 @@ int hexocp_wt_cycle_flag_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casa
 #define hexocp_wt_cycle_flag_SZ_ARG 3
 #define hexocp_wt_cycle_flag_SZ_RES 1
 #define hexocp_wt_cycle_flag_SZ_IW 0
-#define hexocp_wt_cycle_flag_SZ_W 19
+#define hexocp_wt_cycle_flag_SZ_W 0
 void hexocp_wt_cycle_flag_casadi_version(int* major, int* minor, int* patch);
 int hexocp_wt_cycle_flag_casadi_int_size(void);
 int hexocp_wt_cycle_flag_casadi_real_size(void);

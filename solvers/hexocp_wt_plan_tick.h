@@ -34,7 +34,7 @@ int hexocp_wt_plan_tick_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casad
 #define hexocp_wt_plan_tick_SZ_ARG 3
 #define hexocp_wt_plan_tick_SZ_RES 3
 #define hexocp_wt_plan_tick_SZ_IW 0
-#define hexocp_wt_plan_tick_SZ_W 298
+#define hexocp_wt_plan_tick_SZ_W 0
 void hexocp_wt_plan_tick_casadi_version(int* major, int* minor, int* patch);
 int hexocp_wt_plan_tick_casadi_int_size(void);
 int hexocp_wt_plan_tick_casadi_real_size(void);

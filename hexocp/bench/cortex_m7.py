@@ -96,6 +96,9 @@ class Replay:
         mvfr0: the M7's media and FP feature register 0 (bits 8-11 = 2: double precision).
         memory: bytes of the M7 program's ``code``, ``data`` and ``bss``.
         qemu_s: wall time of the qemu run [s].
+        stdio_stack: stack of the replay's printf, fopen and fread alone [bytes].
+        stack: per run, the stack used by the controller's init and steps and the replay's
+            stdio calls between them [bytes]: an upper bound of the controller's.
     """
 
     host: list
@@ -105,6 +108,8 @@ class Replay:
     mvfr0: int
     memory: dict
     qemu_s: float
+    stdio_stack: int
+    stack: tuple
 
 
 def replay(recordings: Sequence[Recording], workdir, directory=None) -> Replay:
@@ -126,7 +131,8 @@ def replay(recordings: Sequence[Recording], workdir, directory=None) -> Replay:
     m7 = cortex_m7.read_output(work / cortex_m7.OUTPUT_FILE, runs)
     counts, overhead = cortex_m7.instructions_per_tick(work / cortex_m7.COUNT_FILE, runs)
     mvfr0 = int(log.split("MVFR0 ")[1].split()[0], 16)
-    return Replay(host, m7, counts, overhead, mvfr0, cortex_m7.memory_use(programs.m7), wall)
+    stdio, stack = cortex_m7.stack_use(log, runs)
+    return Replay(host, m7, counts, overhead, mvfr0, cortex_m7.memory_use(programs.m7), wall, stdio, tuple(stack))
 
 
 def _relative(a: np.ndarray, b: np.ndarray) -> float:
@@ -138,7 +144,9 @@ def summary(recordings: Sequence[Recording], rep: Replay) -> list[dict]:
     """Per scheme: the agreement of the three targets, the status bits, and qemu's counts of the
     ordinary ticks and of the cycle starts (median and max) and of every tick (max)."""
     rows = []
-    for rec, (J_h, st_h), (J_m, st_m), n in zip(recordings, rep.host, rep.m7, rep.instructions, strict=True):
+    for rec, (J_h, st_h), (J_m, st_m), n, stack in zip(
+        recordings, rep.host, rep.m7, rep.instructions, rep.stack, strict=True
+    ):
         ordinary, starts = n[~rec.cycle_start], n[rec.cycle_start]
         rows.append(
             {
@@ -154,6 +162,7 @@ def summary(recordings: Sequence[Recording], rep: Replay) -> list[dict]:
                 "cycle_start_median": int(np.median(starts)) if starts.size else None,
                 "cycle_start_max": int(starts.max()) if starts.size else None,
                 "max": int(n.max()),
+                "stack_bytes": int(stack),
             }
         )
     return rows
@@ -165,10 +174,11 @@ def format_table(rows: Sequence[dict], rep: Replay) -> str:
     lines = [
         f"Cortex-M7 (qemu-system-arm -M mps2-an500, FPv5-D16, MVFR0 {rep.mvfr0:#010x}): program code "
         f"{use['code'] / 1024:.1f} KB, data {use['data'] / 1024:.1f} KB, bss {use['bss'] / 1024:.1f} KB; "
-        f"qemu {rep.qemu_s:.1f} s; marker {rep.marker_overhead} instructions (subtracted)",
+        f"qemu {rep.qemu_s:.1f} s; marker {rep.marker_overhead} instructions (subtracted); stack of the "
+        f"replay's stdio alone {rep.stdio_stack:,} bytes",
         "instructions per tick as qemu counts them (executed instructions, not cycles)",
         f"{'scheme':<8}{'ticks':>7}{'starts':>7}{'M7-host':>10}{'host-sim':>10}"
-        f"{'ordinary med':>14}{'ord. max':>10}{'start med':>11}{'start max':>11}{'max':>9}",
+        f"{'ordinary med':>14}{'ord. max':>10}{'start med':>11}{'start max':>11}{'max':>9}{'stack B':>9}",
     ]
 
     def num(v):
@@ -178,7 +188,7 @@ def format_table(rows: Sequence[dict], rep: Replay) -> str:
         lines.append(
             f"{r['scheme']:<8}{r['ticks']:>7}{r['cycle_starts']:>7}{r['m7_vs_host']:>10.1e}{r['host_vs_sim']:>10.1e}"
             f"{num(r['ordinary_median']):>14}{num(r['ordinary_max']):>10}{num(r['cycle_start_median']):>11}"
-            f"{num(r['cycle_start_max']):>11}{num(r['max']):>9}"
+            f"{num(r['cycle_start_max']):>11}{num(r['max']):>9}{num(r['stack_bytes']):>9}"
         )
     return "\n".join(lines)
 

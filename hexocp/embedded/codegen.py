@@ -35,6 +35,7 @@ import numpy as np
 
 from ..exceptions import CodegenError
 from .build import default_dir
+from .bulk_copies import bulk_copies
 from .c_api import SCHEMES as CONTROLLER_SCHEMES
 from .linking import Linker
 from .options import (
@@ -172,7 +173,9 @@ def _generate_unit(unit: Unit, directory: Path) -> dict[str, bytes]:
     cg = ca.CodeGenerator(unit.name, dict(CODEGEN_OPTIONS))
     cg.add(unit.function)
     cg.generate(str(directory) + os.sep)
-    return {f"{unit.name}.{ext}": (directory / f"{unit.name}.{ext}").read_bytes() for ext in ("c", "h")}
+    c_name = f"{unit.name}.c"
+    source = bulk_copies((directory / c_name).read_text(), c_name)
+    return {c_name: source.encode(), f"{unit.name}.h": (directory / f"{unit.name}.h").read_bytes()}
 
 
 def _force_qp_files(robot) -> dict[str, bytes]:

@@ -24,6 +24,7 @@ semihosting. The two outputs are compared (``tests/embedded/test_cortex_m7.py``)
 
 from __future__ import annotations
 
+import re
 import struct
 import subprocess
 from collections.abc import Sequence
@@ -284,6 +285,17 @@ def instructions_per_tick(count_file, runs: Sequence[Run]) -> tuple[list[np.ndar
     return out, overhead
 
 
+def stack_use(log: str, runs: Sequence[Run]) -> tuple[int, list[int]]:
+    """The stack that the M7 replay measured [bytes] (``replay.c``, its stack painting): of its
+    stdio calls alone, and per run, of the controller's init and steps with the stdio calls between
+    them (an upper bound of the controller's)."""
+    stdio = re.search(r"^replay: stdio stack (\d+) bytes$", log, flags=re.M)
+    per_run = [int(m) for m in re.findall(r"^replay: run \d+: stack (\d+) bytes$", log, flags=re.M)]
+    if stdio is None or len(per_run) != len(runs):
+        raise CodegenError(f"the replay's log gives {len(per_run)} stack figures for {len(runs)} runs:\n{log[-2000:]}")
+    return int(stdio.group(1)), per_run
+
+
 __all__ = [
     "API_SCHEMES",
     "LINKER_SCRIPT",
@@ -298,6 +310,7 @@ __all__ = [
     "read_output",
     "run_host",
     "run_qemu",
+    "stack_use",
     "symbol_address",
     "write_trace",
 ]

@@ -19,7 +19,9 @@ CODEGEN_OPTIONS: dict = {
     "casadi_real": "double",
     "with_header": True,
     "verbose": True,
-    "avoid_stack": True,  # SX locals go to w: the *_work sizes are the whole scratch memory
+    # SX locals are C locals, which the compiler keeps in registers (a third fewer instructions
+    # per tick than in the work vector w); their stack is measured (docs/embedded.md, "Stack")
+    "avoid_stack": False,
 }
 #: Strict flags for all hand-written C (example, C tests, bench harness).
 STRICT_FLAGS: tuple[str, ...] = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic")

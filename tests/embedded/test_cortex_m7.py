@@ -51,3 +51,5 @@ def test_the_m7_replay_equals_the_host_and_the_simulation_and_counts_its_instruc
         # T_r = 1.1 s: cycle starts at 0, 1.1 and 2.2 s of the 2.5 s (the first tick is one)
         assert rec.cycle_start[0] and r["cycle_starts"] >= int(DURATION / 1.1), (name, r["cycle_starts"])
         assert np.all(n > 0), name
+        # the painted stack: deeper than the replay's stdio alone, and not all of the painted 64 KB
+        assert rep.stdio_stack < r["stack_bytes"] < 65536, (name, rep.stdio_stack, r["stack_bytes"])

@@ -10,7 +10,11 @@
  * It calls hexocp_m7_mark() just before and just after each hexocp_controller_step, so that an
  * instruction counter in the emulator (qemu_insn_count.c) can tell the instructions of each tick;
  * two calls in a row at the start measure the marker's own cost. On the M7 it also prints the
- * FPU's media and FP feature register 0 (MVFR0): its bits 8-11 are 2 for double precision. */
+ * FPU's media and FP feature register 0 (MVFR0): its bits 8-11 are 2 for double precision, and
+ * the stack used during each run: before the run it paints the STACK_PAINT bytes below main's
+ * frame with a pattern, after it finds the deepest word changed. That covers the controller's init
+ * and steps and the replay's own stdio calls between them (fread, fwrite): an upper bound of the
+ * controller's. The stack of printf, fopen and fread alone is measured first, as a reference. */
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -24,12 +28,40 @@ __attribute__((noinline)) void hexocp_m7_mark(void) { __asm__ volatile("" ::: "m
 
 static int read_all(FILE *f, void *buf, size_t size) { return fread(buf, 1, size, f) == size; }
 
+#if defined(__arm__)
+#define STACK_PAINT 65536u         /* bytes painted below main's frame */
+#define STACK_GAP 512u             /* bytes left untouched below it: the painter's own frame */
+#define STACK_WORD 0x5afe57acu     /* the pattern */
+static uint32_t *stack_base;       /* main's stack pointer, less STACK_GAP */
+
+/* paint [stack_base - STACK_PAINT, stack_base): no interrupt is enabled, and ARMv7-M has no red
+   zone, so nothing else writes there */
+__attribute__((noinline)) static void stack_paint(void) {
+  uint32_t *p = stack_base - STACK_PAINT / 4;
+  while (p < stack_base) *p++ = STACK_WORD;
+}
+
+/* bytes below main's frame that init and step can have used since stack_paint(): from main's
+   stack pointer down to the deepest word changed (STACK_GAP + STACK_PAINT if all: a lower bound) */
+__attribute__((noinline)) static unsigned long stack_used(void) {
+  uint32_t *p = stack_base - STACK_PAINT / 4;
+  while (p < stack_base && *p == STACK_WORD) ++p;
+  return (unsigned long) ((char *) stack_base - (char *) p) + STACK_GAP;
+}
+#endif
+
 int main(void) {
   FILE *in, *out;
   int32_t runs, r, head[2];
   long total = 0;
   int fails = 0;
 #if defined(__arm__)
+  {
+    uintptr_t sp; /* the bottom of main's frame: every local of main is above it */
+    __asm__ volatile("mov %0, sp" : "=r"(sp));
+    stack_base = (uint32_t *) ((sp - STACK_GAP) & ~(uintptr_t) 3u);
+  }
+  stack_paint();
   printf("replay: MVFR0 0x%08lx\n", (unsigned long) *(volatile uint32_t *) 0xE000EF40u);
 #endif
   hexocp_m7_mark();
@@ -40,6 +72,9 @@ int main(void) {
     printf("replay: cannot open trace.bin and replay.bin\n");
     return 1;
   }
+#if defined(__arm__)
+  printf("replay: stdio stack %lu bytes\n", stack_used());
+#endif
   for (r = 0; r < runs; ++r) {
     double v[HEXOCP_N_PARAMETERS], sv[HEXOCP_N_SENSORS], row[HEXOCP_N_JOINTS + 1];
     hexocp_parameters_t par;
@@ -52,6 +87,9 @@ int main(void) {
     }
     hexocp_parameters_unpack(v, &par);
     hexocp_sensors_unpack(sv, &s);
+#if defined(__arm__)
+    stack_paint();
+#endif
     st = hexocp_controller_init(&ctl, (hexocp_scheme_t) head[0], &par, &s);
     if (st != 0) {
       printf("replay: run %ld: init of scheme %ld failed (%d)\n", (long) r, (long) head[0], st);
@@ -75,6 +113,9 @@ int main(void) {
     }
     total += head[1];
     printf("replay: run %ld, scheme %ld: %ld ticks\n", (long) r, (long) head[0], (long) head[1]);
+#if defined(__arm__)
+    printf("replay: run %ld: stack %lu bytes\n", (long) r, stack_used());
+#endif
   }
   fclose(in);
   if (fclose(out) != 0) return 1;
