@@ -1,4 +1,4 @@
-"""CasADi's copy helpers as the C library's bulk copies (issue 24, "Lean ticks"; docs/embedded.md,
+"""CasADi's copy helper as the C library's bulk copy (issue 24, "Lean ticks"; docs/embedded.md,
 "Copies by the C library").
 
 CasADi 3.8.2 writes ``casadi_copy`` into every generated file as a loop of one element per
@@ -56,28 +56,22 @@ void casadi_copy(const casadi_real* x, casadi_int n, casadi_real* y) {
 }
 """
 
-_HELPERS = (("casadi_copy", _COPY_LOOP, _COPY_BULK),)
-
 
 def bulk_copies(source: str, name: str = "generated file") -> str:
     """``source`` (a CasADi-generated C file) with ``casadi_copy``'s copy as ``memcpy``, and
-    ``<stdint.h>`` and ``<string.h>`` included.
+    ``<stdint.h>`` and ``<string.h>`` included; a file without the helper is returned as it is.
 
     Raises:
-        CodegenError: a helper is defined in a form other than CasADi 3.8.2's loop.
+        CodegenError: the helper is defined in a form other than CasADi 3.8.2's loop, or the file
+            has no ``#include <math.h>`` to put the includes after.
     """
-    changed = False
-    for helper, loop, bulk in _HELPERS:
-        if f"void {helper}(" not in source:
-            continue
-        if source.count(loop) != 1:
-            raise CodegenError(
-                f"{name}: {helper} is not CasADi 3.8.2's element loop; update hexocp.embedded.bulk_copies"
-            )
-        source = source.replace(loop, bulk)
-        changed = True
-    if not changed:
+    if "void casadi_copy(" not in source:
         return source
+    if source.count(_COPY_LOOP) != 1:
+        raise CodegenError(
+            f"{name}: casadi_copy is not CasADi 3.8.2's element loop; update hexocp.embedded.bulk_copies"
+        )
     if _INCLUDE not in source:
-        raise CodegenError(f"{name}: no '{_INCLUDE.strip()}' to put <string.h> after")
+        raise CodegenError(f"{name}: no '{_INCLUDE.strip()}' to put <stdint.h> and <string.h> after")
+    source = source.replace(_COPY_LOOP, _COPY_BULK)
     return source.replace(_INCLUDE, _INCLUDE + "#include <stdint.h>\n#include <string.h>\n", 1)

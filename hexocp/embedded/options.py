@@ -20,7 +20,8 @@ CODEGEN_OPTIONS: dict = {
     "with_header": True,
     "verbose": True,
     # SX locals are C locals, which the compiler keeps in registers (a third fewer instructions
-    # per tick than in the work vector w); their stack is measured (docs/embedded.md, "Stack")
+    # per tick than in the work vector w); their stack is measured on the Cortex-M7
+    # (docs/embedded.md, "Lean ticks: copies and registers")
     "avoid_stack": False,
 }
 #: Strict flags for all hand-written C (example, C tests, bench harness).
