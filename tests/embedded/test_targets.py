@@ -6,7 +6,8 @@
   toolchain gives for the committed sources;
 * clang with -fsanitize=address,undefined: the C tests and the example run clean;
 * libFuzzer: ``tests/fuzz_controller.c`` drives ``hexocp_controller_step`` of every scheme for
-  ``$HEXOCP_FUZZ_RUNS`` inputs (default 60,000; at most ``$HEXOCP_FUZZ_SECONDS``, default 300 s),
+  ``$HEXOCP_FUZZ_RUNS`` inputs (default 60,000, shared by ``$HEXOCP_FUZZ_WORKERS`` fuzzer
+  processes, default one per core up to 2; each at most ``$HEXOCP_FUZZ_SECONDS``, default 300 s),
   from the seed corpus ``tests/embedded/fuzz_corpus/``, without a crash, a sanitizer report, a
   non-finite target, an unknown status bit or a bad call that is not refused.
 
@@ -18,6 +19,7 @@ import os
 import re
 import shutil
 import subprocess
+import time
 from pathlib import Path
 
 import pytest
@@ -29,6 +31,9 @@ from hexocp.embedded.build import default_dir
 #: Inputs of the fuzz run, and its time limit [s] (it fails when the inputs do not fit in it).
 FUZZ_RUNS = int(os.environ.get("HEXOCP_FUZZ_RUNS", "60000"))
 FUZZ_SECONDS = int(os.environ.get("HEXOCP_FUZZ_SECONDS", "300"))
+#: Fuzzer processes (libFuzzer's -jobs and -workers), each running its share of FUZZ_RUNS from the
+#: seeds and picking up the new inputs the others write to the shared corpus folder.
+FUZZ_WORKERS = int(os.environ.get("HEXOCP_FUZZ_WORKERS", str(min(2, os.cpu_count() or 1))))
 SANITIZE = ("-fsanitize=address,undefined", "-fno-sanitize-recover=undefined", "-fno-omit-frame-pointer", "-g")
 #: The fuzz build: every source instrumented for libFuzzer's coverage, but without trace-cmp (its
 #: calls in OSQP's loops cost more than the ticks; docs/embedded.md, "libFuzzer figures").
@@ -107,19 +112,26 @@ def test_libfuzzer_drives_every_scheme_without_a_finding(solvers, cache, tmp_pat
     corpus = tmp_path / "corpus"  # the new inputs; the seeds are read from SEED_CORPUS
     corpus.mkdir()
     seeds = len(list(SEED_CORPUS.iterdir()))
+    share = -(-FUZZ_RUNS // FUZZ_WORKERS)  # inputs of each worker
+    start = time.perf_counter()
     proc = subprocess.run(
-        [str(exe), *FUZZ_OPTIONS, f"-runs={FUZZ_RUNS}", f"-max_total_time={FUZZ_SECONDS}", "-print_final_stats=1",
-         str(corpus), str(SEED_CORPUS)],
+        [str(exe), *FUZZ_OPTIONS, f"-runs={share}", f"-max_total_time={FUZZ_SECONDS}", "-print_final_stats=1",
+         f"-jobs={FUZZ_WORKERS}", f"-workers={FUZZ_WORKERS}", str(corpus), str(SEED_CORPUS)],
         capture_output=True,
         text=True,
         timeout=FUZZ_SECONDS + 600,
         cwd=tmp_path,
     )  # fmt: skip
-    log = proc.stdout + proc.stderr
-    assert proc.returncode == 0, log[-4000:]
-    runs = int(re.search(r"stat::number_of_executed_units:\s+(\d+)", log).group(1))
-    rate = int(re.search(r"stat::average_exec_per_sec:\s+(\d+)", log).group(1))
-    print(f"\nlibFuzzer: {runs} executions ({seeds} seeds), {rate} per second")
-    loaded = re.search(r"INFO: seed corpus: files: (\d+)", log)
-    assert loaded and int(loaded.group(1)) == seeds, log[:4000]  # it started from every seed
-    assert runs >= FUZZ_RUNS, f"{runs} of {FUZZ_RUNS} inputs in {FUZZ_SECONDS} s ({rate} per second)"
+    wall = time.perf_counter() - start
+    logs = [path.read_text(errors="replace") for path in sorted(tmp_path.glob("fuzz-*.log"))]
+    assert proc.returncode == 0, (proc.stdout + proc.stderr)[-2000:] + "".join(log[-4000:] for log in logs)
+    assert len(logs) == FUZZ_WORKERS, proc.stdout[-2000:]
+    runs = rates = 0
+    for log in logs:
+        loaded = re.search(r"INFO: seed corpus: files: (\d+)", log)
+        assert loaded and int(loaded.group(1)) >= seeds, log[:4000]  # it started from every seed
+        runs += int(re.search(r"stat::number_of_executed_units:\s+(\d+)", log).group(1))
+        rates += int(re.search(r"stat::average_exec_per_sec:\s+(\d+)", log).group(1))
+    print(f"\nlibFuzzer: {runs} executions ({seeds} seeds) by {FUZZ_WORKERS} workers in {wall:.1f} s: "
+          f"{runs / wall:.0f} per second ({rates} summed over the workers' own rates)")  # fmt: skip
+    assert runs >= FUZZ_RUNS, f"{runs} of {FUZZ_RUNS} inputs in {FUZZ_SECONDS} s ({runs / wall:.0f} per second)"
