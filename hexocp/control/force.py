@@ -194,8 +194,10 @@ class ForceSolverSettings:
       ``update_data_mat``, which rescales the data on every tick, and cost no iterations. Checking
       the termination every 5 iterations, not every 25, lets the warm-started solves stop early.
       Checking every iteration makes each one about twice as expensive.
-    * ``max_iter=600``: a hard cap for the 1 kHz loop, about 0.4 ms of embedded C in the worst
-      case. On 3000 random support states, slopes up to 20 deg and demands, the solved problems
+    * ``max_iter=600``: a hard cap of the iterations. It does not bound the tick to the 1 kHz
+      period: a QP of absurd gains run to the cap costs 1.9 million x86-64 instructions in the WF
+      tick and 7.2 million in the WFT tick (docs/performance.md, "The ticks of the fuzz seed
+      corpus"). On 3000 random support states, slopes up to 20 deg and demands, the solved problems
       took at most 470 iterations from their warm start (15-35 when walking). A primal-infeasible
       problem that is not detected within the cap reports ``MAX_ITER``, which falls back the
       same way.
