@@ -168,7 +168,7 @@ class TickStatus(IntFlag):
     SWING_PLAN = 128  #: a swing plan was not ok (non-finite input, bad parameter, steep slope)
     TARGET_SCALED = 256  #: informational: the safe target scaled tau_dir back (ERRATA findings)
     ATTITUDE_OCP_FALLBACK = 4096  #: informational: Stage 1 ``ocp`` did not converge; the paper's clamp was used
-    MEMORY_INVALID = 8192  #: the memory input was not finite: restarted from the sensors (first tick)
+    MEMORY_INVALID = 8192  #: the memory input was not finite, or its cycle_status no set of bits: restarted from the sensors (first tick)
 
 
 #: Status bits that mean the tick is not ok (TARGET_SCALED is informational).
@@ -729,14 +729,28 @@ class _Tick:
         return J_out, status, hold
 
 
-def memory_check_function(name: str, size: int) -> ca.Function:
-    """``<name>(memory[size]) -> memory_safe, bad``: a memory with a non-finite entry restarts from zeros.
+#: ``cycle_status`` of a valid memory is a sum of distinct tick bits: an integer in [0, STATUS_BOUND).
+STATUS_BOUND = 2 * int(TickStatus.MEMORY_INVALID)
 
-    The check is one sum (NaN and inf propagate through it, and so does an overflow), and the
-    restart a short-circuit selection (a copy in the generated C).
+
+def memory_check_function(name: str, size: int) -> ca.Function:
+    """``<name>(memory[size]) -> memory_safe, bad``: a memory with a non-finite entry, or whose
+    ``cycle_status`` is no set of tick bits (not an integer in [0, :data:`STATUS_BOUND`)), restarts
+    from zeros.
+
+    ``memory`` starts with the fields of :data:`MEMORY` (the controller's memory, or the scheme
+    tick's, which appends its own). The finiteness check is one sum (NaN and inf propagate through
+    it, and so does an overflow); the tick adds ``cycle_status`` to its status, so a corrupted one
+    would otherwise become a status that is no set of bits (a fuzzed memory gave 1.8e159). The
+    restart is a short-circuit selection (a copy in the generated C).
     """
+    if size < MEMORY.size:
+        raise InvalidInputError(f"memory size {size} must be at least MEMORY.size = {MEMORY.size}")
     m = ca.SX.sym("memory", size)
-    check = ca.Function(name.replace("memory_check", "memory_ok"), [m], [ca.fabs(ca.sum1(m)) < 1e300])
+    cs = m[MEMORY.slice("cycle_status")]
+    ok = ca.logic_and(ca.fabs(ca.sum1(m)) < 1e300, ca.logic_and(cs >= 0, cs < STATUS_BOUND))
+    ok = ca.logic_and(ok, ca.floor(cs) == cs)
+    check = ca.Function(name.replace("memory_check", "memory_ok"), [m], [ok])
     mx = ca.MX.sym("memory", size)
     ok = check(mx)
     safe = ca.if_else(ok, mx, ca.MX.zeros(size), True)

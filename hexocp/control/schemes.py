@@ -728,7 +728,8 @@ class _CorrectedTick:
     @cached_property
     def memory_check(self) -> ca.Function:
         """``scheme_memory_check(memory[SCHEME_TICK_MEMORY]) -> memory_safe, bad``: a non-finite
-        tick memory (base and extra) restarts from zeros (the check of the base tick's memory)."""
+        tick memory (base and extra), or one whose cycle_status is no set of tick bits, restarts from
+        zeros (the check of the base tick's memory)."""
         return tick_memory_check_function()
 
     @cached_property
@@ -975,7 +976,8 @@ class CorrectedController:
         """The whole tick on one memory vector (:data:`SCHEME_TICK_MEMORY`), as the C tick composes it:
         ``-> (memory', J[18], status)``.
 
-        A memory with a non-finite entry restarts from zeros with MEMORY_INVALID (the memory check
+        A memory with a non-finite entry (or a cycle_status that is no set of tick bits) restarts
+        from zeros with MEMORY_INVALID (the memory check
         of :func:`tick_memory_check_function`) instead of raising; then :meth:`evaluate`.
         ``parameters`` replace :attr:`parameters` for this call.
         """

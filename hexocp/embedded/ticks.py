@@ -5,7 +5,8 @@ geometry), the force QP, and ``post`` (the corrections, the two finish calls and
 QP is OSQP, not a CasADi Function, so the tick is composed in C. :func:`composed_tick` gives the
 CasADi-generated units:
 
-* ``hexocp_scheme_memory_check``: a memory with a non-finite entry restarts from zeros;
+* ``hexocp_scheme_memory_check``: a memory with a non-finite entry, or a ``cycle_status`` that is no
+  set of tick bits, restarts from zeros;
 * ``hexocp_<s>_pre`` and ``hexocp_<s>_post``: the halves, which call the base scheme's generated
   plan and finish (:mod:`.linking`).
 

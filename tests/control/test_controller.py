@@ -149,6 +149,26 @@ def test_nan_attitude_holds_last_command(robot):
     assert ctl.ok and np.max(np.abs(J_next - J)) <= np.max(robot.Jdot_max) * 1e-3
 
 
+@pytest.mark.parametrize("cycle_status", [1.8e159, -1.0, 0.5, 16384.0, 4.0, 0.0])
+def test_a_cycle_status_that_is_no_set_of_bits_restarts_the_memory(robot, cycle_status):
+    """The tick adds the memory's cycle_status to its status: one that is not an integer in
+    [0, 16384) (a fuzzed memory gave 1.8e159) restarts the memory with MEMORY_INVALID, and the
+    status stays a set of the named bits; a valid one (0, DOMAIN_EMPTY = 4) does not."""
+    ctl = Controller(robot, load_preset("table2"), "WT")
+    J = robot.J_nominal.copy()
+    sensors = SENSORS.pack(tau=np.zeros(3), vtau=np.zeros(3), atau=np.zeros(3), J=J, foot_force=np.zeros(18))
+    for _ in range(20):
+        J = ctl.step(sensors)
+    ctl.memory[MEMORY.slice("cycle_status")] = cycle_status
+    J_next = ctl.step(sensors)
+    valid = cycle_status in (0.0, 4.0)
+    assert bool(ctl.status & TickStatus.MEMORY_INVALID) == (not valid), ctl.status
+    assert 0 <= int(ctl.status) < 16384 and float(ctl.status) == int(ctl.status), ctl.status
+    assert np.all(np.isfinite(J_next))
+    if not valid:  # restarted from the sensors: the clock starts again
+        assert ctl.memory[MEMORY.slice("t_r")][0] < 0.01
+
+
 def test_unreachable_feet_hold_last_command(robot):
     ctl = Controller(robot, load_preset("table2"), "WT")
     J = robot.J_nominal.copy()
