@@ -168,7 +168,7 @@ class TickStatus(IntFlag):
     SWING_PLAN = 128  #: a swing plan was not ok (non-finite input, bad parameter, steep slope)
     TARGET_SCALED = 256  #: informational: the safe target scaled tau_dir back (ERRATA findings)
     ATTITUDE_OCP_FALLBACK = 4096  #: informational: Stage 1 ``ocp`` did not converge; the paper's clamp was used
-    MEMORY_INVALID = 8192  #: the memory input was not finite, or its cycle_status no set of bits: restarted from the sensors (first tick)
+    MEMORY_INVALID = 8192  #: memory not finite, or its cycle_status no set of bits: restarted from the sensors
 
 
 #: Status bits that mean the tick is not ok (TARGET_SCALED is informational).
