@@ -22,22 +22,13 @@ import tempfile
 import time
 from pathlib import Path
 
+from hexocp.bench.functions import cpu_model
 from hexocp.embedded.build import build_objects, default_dir, read_manifest
 
 
 def _child_cpu() -> float:
     r = resource.getrusage(resource.RUSAGE_CHILDREN)
     return r.ru_utime + r.ru_stime
-
-
-def _cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def main(argv=None) -> int:
@@ -47,7 +38,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     directory = default_dir()
     n = len(read_manifest(directory)["sources"])
-    print(f"machine: {_cpu_model()}, {os.cpu_count()} CPUs, {platform.platform()}")
+    print(f"machine: {cpu_model()}, {os.cpu_count()} CPUs, {platform.platform()}")
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(f"{n} sources of {directory}, one at a time, {args.opt}")
     cpu, per_file = [], []

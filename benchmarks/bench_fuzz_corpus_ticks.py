@@ -23,8 +23,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
-import re
 import shutil
 import statistics
 import subprocess
@@ -32,6 +30,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from hexocp.bench.callgrind import dump_total
+from hexocp.bench.functions import cpu_model
 from hexocp.embedded import targets
 from hexocp.embedded.build import build_dir, default_dir
 
@@ -40,19 +40,6 @@ GOAL = 150_000
 #: The replay opens each input file with fopen (glibc's symbol ``fopen@@GLIBC_2.2.5``): an empty
 #: dump before it marks the input (LLVMFuzzerTestOneInput itself is inlined into main at -O2).
 MARK = "fopen*"
-
-
-def _cpu_model() -> str:
-    for line in Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return platform.processor() or platform.machine()
-
-
-def _dump_total(path: Path) -> int:
-    text = path.read_text()
-    match = re.search(r"^summary: (\d+)", text, re.M) or re.search(r"^totals: (\d+)", text, re.M)
-    return int(match.group(1)) if match else 0
 
 
 def _trigger(path: Path) -> str:
@@ -87,6 +74,8 @@ def main(argv=None) -> int:
     )["tests/fuzz_controller.c"]
     names = _scheme_names(exe)
     inputs = sorted(p for p in args.corpus.iterdir() if p.is_file())
+    # the scheme of each input: its first byte modulo the number of schemes, as the harness reads it
+    schemes = [names[data[0] % len(names)] if data else names[0] for data in (p.read_bytes() for p in inputs)]
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "cg"
         cmd = [
@@ -109,13 +98,11 @@ def main(argv=None) -> int:
                 continue
             if current < 0:
                 continue
-            data = inputs[current].read_bytes()
-            scheme = names[data[0] % len(names)] if data else names[0]
-            ticks[scheme].append((_dump_total(dump), inputs[current].name))
+            ticks[schemes[current]].append((dump_total(dump.read_text()) or 0, inputs[current].name))
     if current + 1 != len(inputs):
         print(f"{current + 1} input marks for {len(inputs)} inputs", file=sys.stderr)
         return 1
-    print(f"machine: {_cpu_model()}, {os.cpu_count()} cores; load average {os.getloadavg()[0]:.2f}")
+    print(f"machine: {cpu_model()}, {os.cpu_count()} cores; load average {os.getloadavg()[0]:.2f}")
     print(f"corpus: {args.corpus} ({len(inputs)} inputs); gcc -O2, callgrind, per call of hexocp_controller_step")
     print(f"{'scheme':8} {'inputs':>6} {'ticks':>6} {'median':>11} {'worst':>11}  {'worst input':24} goal {GOAL:,}")
     for name in names:

@@ -32,6 +32,7 @@ from ..embedded.loader import load
 from ..embedded.options import STRICT_FLAGS
 from ..embedded.spec import DEFAULT_SET, FunctionSpec, total_instructions
 from ..exceptions import CodegenError
+from .callgrind import dump_total
 
 #: Implementations, in table order.
 IMPLEMENTATIONS = ("c", "ctypes", "casadi", "python")
@@ -144,9 +145,9 @@ def count_instructions(directory: Path, cache: Path | None, gens, cases, calls: 
         for dump in sorted(Path(tmp).glob("callgrind.out*")):
             text = dump.read_text(errors="replace")
             trigger = re.search(r"^desc: Trigger: Client Request: (\S+)", text, flags=re.M)
-            total = re.search(r"^(?:summary|totals): (\d+)", text, flags=re.M)
-            if trigger and total:
-                counts[trigger.group(1)] = int(total.group(1)) / calls
+            total = dump_total(text)
+            if trigger and total is not None:
+                counts[trigger.group(1)] = total / calls
     missing = sorted({c for c, _, _ in cases} - set(counts))
     if missing:
         raise CodegenError(f"callgrind reported no count for {missing}")

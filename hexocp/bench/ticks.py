@@ -40,6 +40,7 @@ import numpy as np
 from ..control import scheme_table
 from ..embedded.cortex_m7 import API_SCHEMES
 from ..exceptions import CodegenError
+from .callgrind import dump_total
 
 #: The figures of a scheme, in table order.
 FIGURES = ("ordinary", "cycle_start", "worst")
@@ -246,7 +247,6 @@ def candidates(status: np.ndarray, start: np.ndarray, ns: np.ndarray) -> np.ndar
     return mask
 
 
-_TOTAL = re.compile(r"^(?:summary|totals): (\d+)", flags=re.M)
 _TRIGGER = re.compile(r"^desc: Trigger: Client Request: tick_(\d+)", flags=re.M)
 
 
@@ -304,9 +304,9 @@ def count_trace(directory: Path, cache: Path | None, scheme: str, params, sensor
         counted = {}
         for dump in dumps.iterdir():
             text = dump.read_text(errors="replace")
-            tick, total = _TRIGGER.search(text), _TOTAL.search(text)
-            if tick and total:
-                counted[int(tick.group(1))] = int(total.group(1))
+            tick, total = _TRIGGER.search(text), dump_total(text)
+            if tick and total is not None:
+                counted[int(tick.group(1))] = total
     missing = sorted(set(np.flatnonzero(mask).tolist()) - set(counted))
     if missing:
         raise CodegenError(f"{scheme}: callgrind reported no count for ticks {missing[:10]}")

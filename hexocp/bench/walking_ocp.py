@@ -44,6 +44,7 @@ from ..exceptions import CodegenError
 from ..mpc.walking_ocp import N_PLAN, WalkingOCPSpec, WalkingOCPStatus, nlp_functions, prepare_function
 from ..mpc.walking_solvers import bounds, ipopt_solver, online_solver_function, sqp_solver
 from ..mpc.walking_states import WalkingState, random_state
+from .callgrind import dump_total
 
 WORKLOADS = ("closed-loop", "random")
 #: Flags of the generated source and the harness (the harness is hand-written: strict as it is).
@@ -295,9 +296,9 @@ def count_instructions(info: dict, inputs: list[tuple]) -> np.ndarray:
         for dump in Path(tmp).glob("cg.out.*"):
             text = dump.read_text(errors="replace")
             part = re.search(r"^part: (\d+)", text, flags=re.M)
-            total = re.search(r"^(?:summary|totals): (\d+)", text, flags=re.M)
-            if part and total:
-                counts.append((int(part.group(1)), int(total.group(1))))
+            total = dump_total(text)
+            if part and total is not None:
+                counts.append((int(part.group(1)), total))
     counts = [c for _, c in sorted(counts)]
     if len(counts) < len(inputs):
         raise CodegenError(f"callgrind gave {len(counts)} dumps for {len(inputs)} calls")
