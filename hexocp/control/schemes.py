@@ -98,7 +98,7 @@ QP_IN = VectorLayout(
     "scheme_qp_in",
     (
         Field("feet", N_FOOT, "m", "measured feet in the heading frame W, relative to the body origin"),
-        Field("support", N_LEGS, "-", "the feet that carry load: support and held feet (contact_mask_expr)"),
+        Field("support", N_LEGS, "-", "support mask (memory_planned.cycle_support)"),
         Field("normal", 3, "-", "support-plane normal in W (last good one if degenerate)"),
         Field("com", 3, "m", "CoM in W, relative to the body origin"),
         Field("params", FORCE_QP_PARAMS.size, "SI", "FORCE_QP_PARAMS: the mass and the gains of the parameters"),
@@ -328,19 +328,6 @@ def _select(c, a, b):
     return ca.if_else(c, a, b)
 
 
-def contact_mask_expr(mp) -> ca.SX:
-    """The feet that carry load (6, 1 or 0): the support legs of the plan ``mp`` (MEMORY
-    ``cycle_support``) and the swing feet that the early-touchdown hold holds on the ground
-    (``held``; never in the ``paper`` variant, where the hold is off).
-
-    The force QP distributes the body's weight over these feet and their impedance acts on the
-    error of each (docs/schemes.md, "Held feet carry load"): a held foot bears 1-4 kN that the
-    support legs would otherwise be asked to carry as well.
-    """
-    sup, held = MEMORY.get(mp, "cycle_support"), MEMORY.get(mp, "held")
-    return ca.vertcat(*[ca.if_else(ca.logic_or(sup[i] > 0.5, held[i] > 0.5), 1, 0) for i in range(N_LEGS)])
-
-
 class _CorrectedTick:
     """Builder of the CasADi Functions ``pre``, ``post`` and ``fused`` of one corrected scheme."""
 
@@ -418,8 +405,7 @@ class _CorrectedTick:
         return MEMORY.get(self.substitute_expr(mem, extra, sens, par), "J_cmd")
 
     def geometry_expr(self, mp, extra, sens):
-        """Measured feet in C and W, heading rotation, the feet that carry load (the force QP's
-        support, :func:`contact_mask_expr`), plane normal (of the support feet), CoM in W, height."""
+        """Measured feet in C and W, heading rotation, support, plane normal, CoM in W, height."""
         J = SENSORS.get(sens, "J")
         J = ca.if_else(kinematics.is_finite(J), J, self.J_nominal)
         tau = SENSORS.get(sens, "tau")
@@ -429,13 +415,12 @@ class _CorrectedTick:
         feet_W = (R @ feet_C.T).T
         sup = MEMORY.get(mp, "cycle_support")
         n, centroid, status, _, _ = terrain.plane_expr(feet_W, sup)
-        contact = contact_mask_expr(mp)
         plane_ok = status == 0
         last = SCHEME_MEMORY.get(extra, "normal")
         last = ca.if_else(last[2] > 0.1, last, ca.DM([0.0, 0.0, 1.0]))
         normal = ca.if_else(plane_ok, n, last)
         height = ca.if_else(plane_ok, -ca.dot(n, centroid), 0.0)
-        return _flat(feet_C), ca.vec(R), _flat(feet_W), contact, normal, R @ self.com, height, plane_ok
+        return _flat(feet_C), ca.vec(R), _flat(feet_W), sup, normal, R @ self.com, height, plane_ok
 
     def internal_part_expr(self, err, feet_C, s18):
         """The internal part of a force error (18, C): its projection on the null space of the support
@@ -481,15 +466,13 @@ class _CorrectedTick:
         dt = PARAMETERS.get(par_s, "dt")
         sup = MEMORY.get(mp, "cycle_support")
         s18 = ca.vertcat(*[ca.if_else(sup[i] > 0.5, 1, 0) for i in range(N_LEGS) for _ in range(3)])
-        contact = contact_mask_expr(mp)
-        c18 = ca.vertcat(*[contact[i] for i in range(N_LEGS) for _ in range(3)])
         R = ca.reshape(R_flat, 3, 3)
         F_des = ca.vertcat(*[R.T @ forces_W[3 * i : 3 * i + 3] for i in range(N_LEGS)])
         F_meas = SENSORS.get(sens, "foot_force")
         fin = ca.fabs(F_meas) < kinematics.FINITE_BOUND
         F_safe = ca.vertcat(*[ca.if_else(fin[k], F_meas[k], 0.0) for k in range(N_FOOT)])
         ctx = CorrectionContext(
-            mp=mp, sens=sens, par=par_s, extra=extra, gains=gains, dt=dt, sup=sup, s18=s18, c18=c18, feet_C=feet_C,
+            mp=mp, sens=sens, par=par_s, extra=extra, gains=gains, dt=dt, sup=sup, s18=s18, feet_C=feet_C,
             height=height, plane_ok=plane_ok, F_des=F_des, F_meas=F_meas, fin=fin, F_safe=F_safe, qp_ok=qp_ok,
             cycle_start=cycle_start, tick=self, com=self.com, regulate_height=self.spec.regulate_height,
             impedance=extra[_IMP], contact_search=SCHEME_MEMORY.get(extra, "contact_search"),

@@ -269,47 +269,6 @@ def test_wf_with_exact_forces_is_wo(robot):
     assert np.all(wf.desired_forces[[0, 2, 4], 2] > 5e3)  # the QP did carry the body (tripod 1, 3, 5)
 
 
-@pytest.mark.parametrize("variant", ["hexocp", "paper"])
-def test_a_held_swing_foot_carries_load_in_the_force_distribution(robot, variant):
-    """Leg 1 meets the ground in the descending half of its swing (5 kN, above the 4 kN hold) and is
-    held (hexocp variant): the force QP gives it a share of the weight and the impedance acts on its
-    error, like a support leg's. The oracle is numpy on the measured joints: the desired forces of the
-    three support feet and the held one carry ``m g`` with no moment about the CoM (level body), and
-    the held foot's desired force is at least the QP's 100 N floor. In the ``paper`` variant nothing is
-    held: leg 1 has no desired force and no correction (the published WF)."""
-    gait = GaitSpec.tripod(start_delay=0.5)  # legs 1, 3, 5 swing over [0.5, 1.5) s; descending after 1.0 s
-    ctl = make_controller(robot, FAST, "WF", SchemeSpec.of("WF", gait=gait), variant=variant)
-    J = robot.J_nominal.copy()
-    world = KinematicWorld(robot, J, np.eye(3), np.zeros(3), np.ones(6, bool))
-    held_ticks, mg = 0, robot.total_mass * 9.81
-    for k in range(1500):  # up to the touchdown at 1.5 s
-        sensors = pack(world.attitude, J)
-        desired, sup = dry_run(ctl, sensors)
-        F = np.where(sup[:, None], desired + PERTURBATION, 0.0)
-        F[0] = [0.0, 0.0, 5e3] if 1000 <= k else 0.0  # leg 1 touches the ground early
-        sensors[SENSORS.slice("foot_force")] = F.ravel()
-        J = ctl.step(sensors)
-        assert ctl.ok, (k, status_names(ctl.status))
-        support = ctl.memory[MEMORY.slice("cycle_support")] > 0.5
-        held = ctl.memory[MEMORY.slice("held")] > 0.5
-        world.apply(J, support)
-        if k < 1100 or support[0]:
-            continue
-        assert held[0] == (variant == "hexocp") and not held[1:].any()
-        Fd, x = ctl.desired_forces, ctl.corrections["force"]
-        loaded = support | held
-        assert np.all(Fd[~loaded] == 0.0) and np.all(x[~loaded] == 0.0)
-        if variant == "hexocp":
-            held_ticks += 1
-            assert Fd[0, 2] >= 100.0 - 1e-3
-            P = robot.fk(sensors[SENSORS.slice("J")])
-            np.testing.assert_allclose(Fd.sum(axis=0), [0.0, 0.0, mg], atol=1e-4 * mg)
-            np.testing.assert_allclose(np.cross(P - np.asarray(robot.com), Fd).sum(axis=0), 0.0, atol=5.0)
-            # the foot measures more than its share: the impedance lifts it (x along +z of C)
-            assert x[0, 2] > 0.0
-    assert held_ticks == 400 if variant == "hexocp" else held_ticks == 0, held_ticks
-
-
 def test_desired_forces_balance_the_weight_in_the_body_frame(robot):
     """Standing on a level floor with the body pitched 5 deg and rolled -3 deg (and any yaw): the desired forces,
     returned in C, carry the weight m g along the gravity direction seen from C, ``R^T [0, 0, m g]``, with no

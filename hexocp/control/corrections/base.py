@@ -13,9 +13,7 @@ class CorrectionContext:
     Read: ``mp`` the planned memory (MEMORY), ``sens`` the sensors, ``par`` the sanitised
     parameters, ``extra`` the corrected scheme's extra memory (SCHEME_MEMORY), ``gains`` the
     blocks' gain vectors (``_CorrectedTick.gains_expr``), ``dt`` [s], ``sup`` the support mask (6),
-    ``s18`` the same per foot coordinate (18), ``c18`` the feet that carry load (the support and
-    the held swing feet, ``hexocp.control.schemes.contact_mask_expr``) per coordinate, ``feet_C``
-    the measured feet in C (18) [m],
+    ``s18`` the same per foot coordinate (18), ``feet_C`` the measured feet in C (18) [m],
     ``height`` of the body above the support plane [m] and ``plane_ok``, ``F_des`` the desired
     forces in C (18) [N], ``F_meas`` the measured ones and ``fin`` where they are finite,
     ``F_safe`` them with zeros where not, ``qp_ok`` 1 when the QP was solved, ``cycle_start``
@@ -36,7 +34,6 @@ class CorrectionContext:
     dt: Any
     sup: Any
     s18: Any
-    c18: Any
     feet_C: Any
     height: Any
     plane_ok: Any

@@ -1,8 +1,7 @@
 """The force distribution and the foot impedance (WF, WFV; internal forces only for WFT).
 
 The QP's desired forces ``F_des`` (in C) against the measured ones give the error
-``e = F_des - F_meas`` on the feet that carry load: the support legs and the swing feet that the
-early-touchdown hold holds on the ground (0 on the other swing legs, where a measured component is not
+``e = F_des - F_meas`` on the support legs (0 on swing legs, where a measured component is not
 finite, and when the QP fell back). ``internal`` (WFT) keeps its internal part only, the projection
 on the null space of the support legs' force and moment balance, and restarts the impedance at
 each cycle start, when the corrections are folded into the plan. The impedance
@@ -33,17 +32,17 @@ class ForceDistribution(Correction):
         self.folds = self.internal
 
     def apply(self, ctx: CorrectionContext) -> None:
-        fin, c18 = ctx.fin, ctx.c18  # the support and the held feet carry load
-        use = ca.if_else(ctx.qp_ok > 0.5, 1, 0) * c18 * ca.vertcat(*[ca.if_else(fin[k], 1, 0) for k in range(N_FOOT)])
+        fin, s18 = ctx.fin, ctx.s18
+        use = ca.if_else(ctx.qp_ok > 0.5, 1, 0) * s18 * ca.vertcat(*[ca.if_else(fin[k], 1, 0) for k in range(N_FOOT)])
         err, state = use * (ctx.F_des - ctx.F_safe), ctx.impedance
         search = ctx.contact_search
         if self.internal:  # WFT: internal forces only; restart from the folded plan at a cycle start
             internal = PARAMETERS.get(ctx.par, "wft_internal_only") > 0.5
-            err = ca.if_else(internal, ctx.tick._internal_part(err, ctx.feet_C, c18), err)
+            err = ca.if_else(internal, ctx.tick._internal_part(err, ctx.feet_C, s18), err)
             state = ca.if_else(ctx.cycle_start, ca.DM.zeros(IMPEDANCE_STATE.size), state)
             search = ca.if_else(ctx.cycle_start, ca.DM.zeros(6), search)
         state_new, _, _ = impedance_step_expr(state, err, ctx.dt, ctx.gains["impedance"])
-        state_new = ca.vertcat(c18 * state_new[:N_FOOT], c18 * state_new[N_FOOT:])  # other swing legs: zero
+        state_new = ca.vertcat(s18 * state_new[:N_FOOT], s18 * state_new[N_FOOT:])  # swing legs: zero state
         ctx.state = state_new
         ctx.dC_F = state_new[:N_FOOT]
         ctx.search = search if self.internal else ca.DM.zeros(6)
