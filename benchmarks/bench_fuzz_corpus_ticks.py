@@ -98,7 +98,11 @@ def main(argv=None) -> int:
                 continue
             if current < 0:
                 continue
-            ticks[schemes[current]].append((dump_total(dump.read_text()) or 0, inputs[current].name))
+            total = dump_total(dump.read_text())
+            if total is None:  # a dump without its count is a failed measure, never a tick of 0
+                print(f"callgrind dump {dump.name} has no summary or totals line", file=sys.stderr)
+                return 1
+            ticks[schemes[current]].append((total, inputs[current].name))
     if current + 1 != len(inputs):
         print(f"{current + 1} input marks for {len(inputs)} inputs", file=sys.stderr)
         return 1

@@ -23,6 +23,8 @@ import csv
 import dataclasses
 import hashlib
 import json
+import os
+import secrets
 import subprocess
 from datetime import datetime, timezone
 from pathlib import Path
@@ -180,7 +182,7 @@ class ResultStore:
             "metrics": result.metrics,
         }
         if result.traces:
-            tmp = self.runs_dir / f"{key}.tmp.npz"
+            tmp = self.runs_dir / f"{key}.{os.getpid()}.{secrets.token_hex(4)}.tmp.npz"
             np.savez_compressed(tmp, **_flat_traces(result.traces))
             tmp.replace(self.runs_dir / f"{key}.npz")
         _atomic_write(self.runs_dir / f"{key}.json", json.dumps(data, indent=1, default=_json_default))
@@ -207,11 +209,12 @@ class ResultStore:
             columns += [c for c in row if c not in columns]
         path = self.directory / "runs.csv"
         self.directory.mkdir(parents=True, exist_ok=True)
-        with open(path.with_suffix(".tmp"), "w", newline="") as f:
+        tmp = _unique_tmp(path)
+        with open(tmp, "w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=columns)
             writer.writeheader()
             writer.writerows(rows)
-        path.with_suffix(".tmp").replace(path)
+        tmp.replace(path)
         return path
 
     def write_metadata(self, **extra) -> Path:
@@ -262,8 +265,15 @@ def _scalar(v):
     return json.dumps(v) if isinstance(v, list | dict) else v
 
 
+def _unique_tmp(path: Path) -> Path:
+    """A temporary name beside ``path`` that no other writer uses (the process id and a random
+    suffix): two processes that rewrite the same file of one results folder (two ``hexocp compare``
+    at once) each replace it whole, and neither renames the other's temporary file."""
+    return path.with_name(f"{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+
+
 def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
+    tmp = _unique_tmp(path)
     tmp.write_text(text)
     tmp.replace(path)
 

@@ -199,3 +199,33 @@ def test_runs_import_none_of_the_modules_left_out_of_the_key():
     left_out = {"hexocp." + p.removesuffix(".py").replace("/", ".") for p in _NOT_READ_BY_A_RUN}
     imported = [m for m in out if any(m == x or m.startswith(x + ".") for x in left_out)]
     assert "hexocp.sim.closed_loop" in out and not imported, imported
+
+
+def test_writers_of_one_folder_at_once_do_not_break_each_other(tmp_path):
+    """Two ``hexocp compare`` on one results folder rewrite its runs.csv and metadata.json at the
+    same time; each write goes through a temporary file of its own, so none fails on a name that
+    the other renamed, and the files left are whole."""
+    import threading
+
+    store = ResultStore(tmp_path, ORIGIN)
+    for s in range(3):
+        store.save(fake_result(RunSpec("WO", seed=s, duration=3.0)))
+    errors = []
+
+    def writer():
+        try:
+            for _ in range(40):
+                store.write_table()
+                store.write_metadata(rows=3)
+        except Exception as exc:  # noqa: BLE001 - any failure of a writer fails the test below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=writer) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    assert len((tmp_path / "runs.csv").read_text().splitlines()) == 4  # header and 3 runs
+    assert json.loads((tmp_path / "metadata.json").read_text())["rows"] == 3
+    assert list(tmp_path.rglob("*.tmp")) == []
