@@ -328,6 +328,37 @@ def _select(c, a, b):
     return ca.if_else(c, a, b)
 
 
+def held_wrench_params_expr(qp_params, mp, sens, R, feet_W, com_W):
+    """The force QP's parameters with the wrench that the held swing feet carry taken out of the
+    demand: the QP distributes over the support legs only what the held feet do not bear.
+
+    A swing foot that the early-touchdown hold holds on the ground (MEMORY ``held``; a hexocp rule,
+    never in the ``paper`` variant) carries load, 2-2.6 kN on the natural slope (docs/results.md,
+    "WF on slope"), which the QP does not see. With its measured force ``f_h = R F_meas,h`` (the
+    ground on the foot, ``sensors.foot_force`` in C, rotated into W), the balance of the QP becomes
+    ``sum_support f_i = m (a_des - g) - sum_h f_h`` and
+    ``sum_support (p_i - c) x f_i = M_des - sum_h (p_h - c) x f_h``. It is passed through the
+    parameters ``accel`` (``- sum_h f_h / m``) and ``moment``; the QP itself does not change. A
+    non-finite measured component counts as zero.
+
+    Args:
+        qp_params: FORCE_QP_PARAMS (13); mp: the planned memory; sens: SENSORS;
+        R: heading rotation (3x3); feet_W: measured feet in W (18) [m]; com_W: CoM in W (3) [m].
+    """
+    held = MEMORY.get(mp, "held")
+    F_meas = SENSORS.get(sens, "foot_force")
+    fin = ca.fabs(F_meas) < kinematics.FINITE_BOUND
+    F_safe = ca.vertcat(*[ca.if_else(fin[k], F_meas[k], 0.0) for k in range(N_FOOT)])
+    force, moment = ca.DM.zeros(3), ca.DM.zeros(3)
+    for i in range(N_LEGS):
+        f_h = ca.if_else(held[i] > 0.5, 1, 0) * (R @ F_safe[3 * i : 3 * i + 3])
+        force = force + f_h
+        moment = moment + ca.cross(feet_W[3 * i : 3 * i + 3] - com_W, f_h)
+    mass = FORCE_QP_PARAMS.get(qp_params, "mass")
+    out = _replace(qp_params, FORCE_QP_PARAMS, "accel", FORCE_QP_PARAMS.get(qp_params, "accel") - force / mass)
+    return _replace(out, FORCE_QP_PARAMS, "moment", FORCE_QP_PARAMS.get(qp_params, "moment") - moment)
+
+
 class _CorrectedTick:
     """Builder of the CasADi Functions ``pre``, ``post`` and ``fused`` of one corrected scheme."""
 
@@ -563,6 +594,7 @@ class _CorrectedTick:
     def _geometry_packed(self, mp, extra, sens, par):
         feet_C, R, feet_W, sup, normal, com_W, height, plane_ok = self.geometry_expr(mp, extra, sens)
         qp_params = self.gains_expr(par)["force_qp"]
+        qp_params = held_wrench_params_expr(qp_params, mp, sens, ca.reshape(R, 3, 3), feet_W, com_W)
         return ca.vertcat(feet_W, sup, normal, com_W, qp_params), ca.vertcat(feet_C, R, normal, height, plane_ok)
 
     @cached_property
