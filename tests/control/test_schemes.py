@@ -269,6 +269,46 @@ def test_wf_with_exact_forces_is_wo(robot):
     assert np.all(wf.desired_forces[[0, 2, 4], 2] > 5e3)  # the QP did carry the body (tripod 1, 3, 5)
 
 
+@pytest.mark.parametrize("variant", ["hexocp", "paper"])
+def test_the_force_distribution_leaves_to_the_support_legs_what_a_held_foot_does_not_bear(robot, variant):
+    """Leg 1 meets the ground in the descending half of its swing and measures 5 kN up and 300 N
+    sideways (above the 4 kN hold); the hexocp variant holds it. The force QP then asks the support
+    legs for the weight less the held foot's measured wrench. The oracle is numpy on the measured
+    joints and attitude, in C: the support legs' desired forces plus the held foot's measured force
+    carry the weight ``R^T [0, 0, m g]`` with no moment about the CoM; the held foot has no desired
+    force and no correction. In the ``paper`` variant nothing is held and the support legs carry
+    the weight alone."""
+    gait = GaitSpec.tripod(start_delay=0.5)  # legs 1, 3, 5 swing over [0.5, 1.5) s; descending after 1.0 s
+    ctl = make_controller(robot, FAST, "WF", SchemeSpec.of("WF", gait=gait), variant=variant)
+    J = robot.J_nominal.copy()
+    world = KinematicWorld(robot, J, np.eye(3), np.zeros(3), np.ones(6, bool))
+    held_ticks, mg, f_held = 0, robot.total_mass * 9.81, np.array([200.0, -300.0, 5e3])
+    for k in range(1500):  # up to the touchdown at 1.5 s
+        sensors = pack(world.attitude, J)
+        desired, sup = dry_run(ctl, sensors)
+        F = np.where(sup[:, None], desired + PERTURBATION, 0.0)
+        F[0] = f_held if 1000 <= k else 0.0  # leg 1 touches the ground early
+        sensors[SENSORS.slice("foot_force")] = F.ravel()
+        J = ctl.step(sensors)
+        assert ctl.ok, (k, status_names(ctl.status))
+        support = ctl.memory[MEMORY.slice("cycle_support")] > 0.5
+        held = ctl.memory[MEMORY.slice("held")] > 0.5
+        world.apply(J, support)
+        if k < 1100 or support[0]:
+            continue
+        assert held[0] == (variant == "hexocp") and not held[1:].any()
+        Fd, x = ctl.desired_forces, ctl.corrections["force"]
+        assert np.all(Fd[~support] == 0.0) and np.all(x[~support] == 0.0)
+        P = robot.fk(sensors[SENSORS.slice("J")]) - np.asarray(robot.com)
+        tau = sensors[SENSORS.slice("tau")]
+        R = rotation_matrix([0.0, tau[1], tau[2]])  # the body in its heading frame
+        borne = Fd + (F * held[:, None])  # the desired forces and the held feet's measured ones
+        np.testing.assert_allclose(borne.sum(axis=0), R.T @ [0.0, 0.0, mg], atol=1e-4 * mg)
+        np.testing.assert_allclose(np.cross(P, borne).sum(axis=0), 0.0, atol=5.0)
+        held_ticks += int(held[0])
+    assert held_ticks == 400 if variant == "hexocp" else held_ticks == 0, held_ticks
+
+
 def test_desired_forces_balance_the_weight_in_the_body_frame(robot):
     """Standing on a level floor with the body pitched 5 deg and rolled -3 deg (and any yaw): the desired forces,
     returned in C, carry the weight m g along the gravity direction seen from C, ``R^T [0, 0, m g]``, with no
