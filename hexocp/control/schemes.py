@@ -101,7 +101,7 @@ QP_IN = VectorLayout(
         Field("support", N_LEGS, "-", "support mask (memory_planned.cycle_support)"),
         Field("normal", 3, "-", "support-plane normal in W (last good one if degenerate)"),
         Field("com", 3, "m", "CoM in W, relative to the body origin"),
-        Field("params", FORCE_QP_PARAMS.size, "SI", "FORCE_QP_PARAMS: the mass and the gains of the parameters"),
+        Field("params", FORCE_QP_PARAMS.size, "SI", "FORCE_QP_PARAMS, the held feet's wrench out of the demand"),
     ),
 )
 #: Measured geometry passed from ``pre`` to ``post`` (32 values).
