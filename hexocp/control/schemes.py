@@ -328,6 +328,15 @@ def _select(c, a, b):
     return ca.if_else(c, a, b)
 
 
+def measured_forces_expr(sens):
+    """``(F_meas, fin, F_safe)``: the measured foot forces (``sensors.foot_force``, 18, the ground
+    on the foot in C) [N], where each component is finite (``|F| < FINITE_BOUND``), and the forces
+    with a non-finite component replaced by 0."""
+    F_meas = SENSORS.get(sens, "foot_force")
+    fin = ca.fabs(F_meas) < kinematics.FINITE_BOUND
+    return F_meas, fin, ca.vertcat(*[ca.if_else(fin[k], F_meas[k], 0.0) for k in range(N_FOOT)])
+
+
 def held_wrench_params_expr(qp_params, mp, sens, R, feet_W, com_W):
     """The force QP's parameters with the wrench that the held swing feet carry taken out of the
     demand: the QP distributes over the support legs only what the held feet do not bear.
@@ -346,9 +355,7 @@ def held_wrench_params_expr(qp_params, mp, sens, R, feet_W, com_W):
         R: heading rotation (3x3); feet_W: measured feet in W (18) [m]; com_W: CoM in W (3) [m].
     """
     held = MEMORY.get(mp, "held")
-    F_meas = SENSORS.get(sens, "foot_force")
-    fin = ca.fabs(F_meas) < kinematics.FINITE_BOUND
-    F_safe = ca.vertcat(*[ca.if_else(fin[k], F_meas[k], 0.0) for k in range(N_FOOT)])
+    _, _, F_safe = measured_forces_expr(sens)
     force, moment = ca.DM.zeros(3), ca.DM.zeros(3)
     for i in range(N_LEGS):
         f_h = ca.if_else(held[i] > 0.5, 1, 0) * (R @ F_safe[3 * i : 3 * i + 3])
@@ -499,9 +506,7 @@ class _CorrectedTick:
         s18 = ca.vertcat(*[ca.if_else(sup[i] > 0.5, 1, 0) for i in range(N_LEGS) for _ in range(3)])
         R = ca.reshape(R_flat, 3, 3)
         F_des = ca.vertcat(*[R.T @ forces_W[3 * i : 3 * i + 3] for i in range(N_LEGS)])
-        F_meas = SENSORS.get(sens, "foot_force")
-        fin = ca.fabs(F_meas) < kinematics.FINITE_BOUND
-        F_safe = ca.vertcat(*[ca.if_else(fin[k], F_meas[k], 0.0) for k in range(N_FOOT)])
+        F_meas, fin, F_safe = measured_forces_expr(sens)
         ctx = CorrectionContext(
             mp=mp, sens=sens, par=par_s, extra=extra, gains=gains, dt=dt, sup=sup, s18=s18, feet_C=feet_C,
             height=height, plane_ok=plane_ok, F_des=F_des, F_meas=F_meas, fin=fin, F_safe=F_safe, qp_ok=qp_ok,
