@@ -182,9 +182,11 @@ class ResultStore:
             "metrics": result.metrics,
         }
         if result.traces:
-            tmp = self.runs_dir / f"{key}.{os.getpid()}.{secrets.token_hex(4)}.tmp.npz"
-            np.savez_compressed(tmp, **_flat_traces(result.traces))
-            tmp.replace(self.runs_dir / f"{key}.npz")
+            path = self.runs_dir / f"{key}.npz"
+            tmp = _unique_tmp(path)
+            with open(tmp, "wb") as f:  # a file object: np.savez adds no ".npz" to the name
+                np.savez_compressed(f, **_flat_traces(result.traces))
+            tmp.replace(path)
         _atomic_write(self.runs_dir / f"{key}.json", json.dumps(data, indent=1, default=_json_default))
         return key
 
